@@ -1,0 +1,206 @@
+// sage_icp_kitti SEQUENCE_DIR --output POSES.txt [--config NAME] [--frames N]
+//                [--labels gt|none|DIR] [--max-range M] [--min-range M] [--threads N]
+//                [--no-kitti-correction]
+// sage_icp_kitti --demo [--output POSES.txt] [--config NAME]
+//
+// Runs the odometry pipeline over a KITTI-layout sequence and writes KITTI-format poses in the
+// frame of the sequence's poses.txt (camera 0 through calib.txt's Tr; the LiDAR frame without
+// calib). A progress bar is drawn when stderr is a terminal. With ground truth it prints the KITTI
+// metric (when the sequence is long enough) and the final-position error. The last line is always
+//   frames=<n> mean_ms=<f> median_ms=<f> p95_ms=<f>
+// (registration time per frame, file reading excluded).
+// Exit codes: 0 success, 1 bad data, 2 usage errors.
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "sage_icp/eval/kitti_metric.hpp"
+#include "sage_icp/io/kitti.hpp"
+#include "sage_icp/io/kitti_sequence.hpp"
+#include "sage_icp/presets.hpp"
+
+namespace {
+
+struct Options {
+    std::string sequence;
+    std::string output;
+    std::string config = "kiss";
+    std::string labels = "auto";  // gt when <seq>/labels exists, none otherwise
+    long frames = -1;
+    sage_icp::PresetOptions preset{100.0, 0.0, true, 0};
+};
+
+[[noreturn]] void usage(const std::string &error) {
+    std::string names;
+    for (const auto &n : sage_icp::configurationNames()) names += " " + n;
+    std::fprintf(
+        stderr,
+        "sage_icp_kitti: %s\n"
+        "usage: sage_icp_kitti SEQUENCE_DIR --output POSES.txt [--config NAME] [--frames N]\n"
+        "         [--labels gt|none|DIR] [--max-range M] [--min-range M] [--threads N]\n"
+        "         [--no-kitti-correction]\n"
+        "       sage_icp_kitti --demo [--output POSES.txt] [--config NAME]\n"
+        "configurations:%s\n",
+        error.c_str(), names.c_str());
+    std::exit(2);
+}
+
+double number(const std::string &flag, const std::string &value) {
+    try {
+        std::size_t used = 0;
+        const double v = std::stod(value, &used);
+        if (used == value.size()) return v;
+    } catch (const std::exception &) {
+    }
+    usage(flag + " needs a number, got '" + value + "'");
+}
+
+Options parse(int argc, char **argv) {
+    Options o;
+    bool demo = false;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        const auto value = [&]() -> std::string {
+            if (i + 1 >= argc) usage(a + " needs a value");
+            return argv[++i];
+        };
+        if (a == "--output")
+            o.output = value();
+        else if (a == "--config")
+            o.config = value();
+        else if (a == "--frames")
+            o.frames = static_cast<long>(number(a, value()));
+        else if (a == "--labels")
+            o.labels = value();
+        else if (a == "--max-range")
+            o.preset.max_range = number(a, value());
+        else if (a == "--min-range")
+            o.preset.min_range = number(a, value());
+        else if (a == "--threads")
+            o.preset.num_threads = static_cast<int>(number(a, value()));
+        else if (a == "--no-kitti-correction")
+            o.preset.kitti_vertical_correction = false;
+        else if (a == "--demo")
+            demo = true;
+        else if (a == "-h" || a == "--help")
+            usage("help");
+        else if (!a.empty() && a[0] == '-')
+            usage("unknown option " + a);
+        else if (o.sequence.empty())
+            o.sequence = a;
+        else
+            usage("more than one SEQUENCE_DIR");
+    }
+    if (demo) {
+        if (!o.sequence.empty()) usage("--demo takes no SEQUENCE_DIR");
+        o.sequence = SAGE_ICP_DEMO_SEQUENCE;
+        if (o.output.empty()) o.output = "demo_poses.txt";
+        std::fprintf(stderr, "demo: %s\n", o.sequence.c_str());
+    }
+    if (o.sequence.empty()) usage("missing SEQUENCE_DIR");
+    if (o.output.empty()) usage("missing --output POSES.txt");
+    if (o.frames == 0 || o.frames < -1) usage("--frames must be positive");
+    return o;
+}
+
+void progress(std::size_t done, std::size_t total) {
+    static const bool tty = isatty(fileno(stderr));
+    if (!tty) return;
+    const int width = 40, filled = static_cast<int>(width * done / std::max<std::size_t>(total, 1));
+    std::fprintf(stderr, "\r[%s%s] %zu/%zu", std::string(filled, '#').c_str(),
+                 std::string(width - filled, ' ').c_str(), done, total);
+    if (done == total) std::fprintf(stderr, "\n");
+}
+
+double percentile(std::vector<double> v, double q) {
+    std::sort(v.begin(), v.end());
+    const std::size_t k = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5);
+    return v[std::min(k, v.size() - 1)];
+}
+
+}  // namespace
+
+int main(int argc, char **argv) {
+    const Options opt = parse(argc, argv);
+    try {
+        const sage_icp::io::KittiSequence seq(opt.sequence);
+        const std::size_t n =
+            opt.frames > 0 ? std::min<std::size_t>(opt.frames, seq.size()) : seq.size();
+        std::string labels = opt.labels;
+        if (labels == "auto")
+            labels = std::filesystem::is_directory(seq.directory() / "labels") ? "gt" : "none";
+        const std::string label_dir = labels == "gt" ? "labels" : labels;
+
+        std::vector<Eigen::Isometry3d> poses;
+        std::vector<double> ms;
+        sage_icp::StageTimes stages;
+        sage_icp::visitConfiguration<sage_icp::io::KittiPoint>(
+            opt.config, opt.preset, [&](auto &pipeline) {
+                for (std::size_t i = 0; i < n; ++i) {
+                    const auto scan = seq.scan(i);
+                    std::vector<std::uint32_t> frame_labels;
+                    if (labels != "none") frame_labels = seq.labels(i, label_dir);
+                    const auto t0 = std::chrono::steady_clock::now();
+                    const sage_icp::FrameResult r =
+                        labels == "none" ? pipeline.registerFrame(scan)
+                                         : pipeline.registerFrame(scan, frame_labels);
+                    ms.push_back(std::chrono::duration<double, std::milli>(
+                                     std::chrono::steady_clock::now() - t0)
+                                     .count());
+                    poses.push_back(r.pose);
+                    stages.preprocess += r.times.preprocess / n;
+                    stages.dynamic_removal += r.times.dynamic_removal / n;
+                    stages.downsample += r.times.downsample / n;
+                    stages.registration += r.times.registration / n;
+                    stages.map_update += r.times.map_update / n;
+                    progress(i + 1, n);
+                }
+            });
+        const bool camera = seq.hasCalib();
+        sage_icp::io::writeKittiPoses(
+            opt.output, camera ? sage_icp::io::toCameraFrame(poses, seq.Tr()) : poses);
+        std::printf("config=%s labels=%s poses=%s frame=%s\n", opt.config.c_str(), labels.c_str(),
+                    opt.output.c_str(), camera ? "camera" : "lidar");
+        std::printf(
+            "stages_mean_ms preprocess=%.3f dynamic_removal=%.3f downsample=%.3f registration=%.3f "
+            "map_update=%.3f\n",
+            stages.preprocess, stages.dynamic_removal, stages.downsample, stages.registration,
+            stages.map_update);
+
+        if (seq.hasPoses()) {
+            std::vector<Eigen::Isometry3d> gt(seq.poses().begin(), seq.poses().begin() + n);
+            if (!camera) gt = sage_icp::io::toLidarFrame(gt, Eigen::Isometry3d::Identity());
+            const auto result = camera ? sage_icp::io::toCameraFrame(poses, seq.Tr()) : poses;
+            const auto summary =
+                sage_icp::eval::summarize(sage_icp::eval::sequenceErrors(gt, result));
+            if (summary.segments > 0) {
+                std::printf(
+                    "kitti_translation_error_percent=%.6f kitti_rotation_error_deg_per_100m=%.6f "
+                    "segments=%zu\n",
+                    summary.translation_error_percent, summary.rotation_error_deg_per_100m,
+                    summary.segments);
+            } else {
+                std::printf("kitti_metric=none (the ground truth path is shorter than 100 m)\n");
+            }
+            std::printf("final_position_error_m=%.4f\n",
+                        sage_icp::eval::finalPositionError(gt, result));
+        }
+        std::printf("frames=%zu mean_ms=%.3f median_ms=%.3f p95_ms=%.3f\n", ms.size(),
+                    std::accumulate(ms.begin(), ms.end(), 0.0) / static_cast<double>(ms.size()),
+                    percentile(ms, 0.5), percentile(ms, 0.95));
+    } catch (const std::invalid_argument &e) {
+        std::fprintf(stderr, "sage_icp_kitti: %s\n", e.what());
+        return 2;
+    } catch (const std::exception &e) {
+        std::fprintf(stderr, "sage_icp_kitti: %s\n", e.what());
+        return 1;
+    }
+    return 0;
+}

@@ -1,0 +1,37 @@
+// The pipeline's internal point set: positions with one semantic label each, in input order.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace sage_icp {
+
+/// Semantic class ids as the LabelPolicy maps them (0 = unlabeled).
+using Label = std::uint16_t;
+
+/// Returned by a LabelPolicy to remove a point before registration (counted, never silent).
+inline constexpr Label kDropPoint = 0xFFFF;
+
+struct LabelledCloud {
+    std::vector<Eigen::Vector3d> points;
+    std::vector<Label> labels;  ///< same size as points
+
+    std::size_t size() const { return points.size(); }
+    bool empty() const { return points.empty(); }
+    void reserve(std::size_t n) {
+        points.reserve(n);
+        labels.reserve(n);
+    }
+    void push_back(const Eigen::Vector3d &p, Label label) {
+        points.push_back(p);
+        labels.push_back(label);
+    }
+    void clear() {
+        points.clear();
+        labels.clear();
+    }
+};
+
+}  // namespace sage_icp

@@ -1,0 +1,222 @@
+// SageICP: the registration pipeline as a composition of four policies. With the plain policies it
+// is KISS-ICP; each semantic policy can be swapped in alone (see kiss_icp.hpp and presets).
+#pragma once
+
+#include <Eigen/Geometry>
+#include <chrono>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "sage_icp/adaptive_threshold.hpp"
+#include "sage_icp/detail/parallel.hpp"
+#include "sage_icp/labelled_cloud.hpp"
+#include "sage_icp/policies/ignore_labels.hpp"
+#include "sage_icp/policies/nearest_neighbor.hpp"
+#include "sage_icp/policies/uniform_voxel_downsample.hpp"
+#include "sage_icp/policies/voxel_hash_map.hpp"
+#include "sage_icp/preprocessing.hpp"
+#include "sage_icp/registration.hpp"
+
+namespace sage_icp {
+
+/// Settings of the pipeline itself; each policy has its own nested Setting.
+struct PipelineSetting {
+    PreprocessSetting preprocess;
+    double voxel_size = 0.0;  ///< v [m]; 0: max_range / 100 (KISS-ICP's derived default)
+    AdaptiveThreshold::Setting threshold;
+    RegistrationSetting registration;
+    int num_threads = 0;  ///< 0: all cores. Poses are bit-identical for any value.
+
+    double voxelSize() const {
+        return voxel_size > 0.0 ? voxel_size : preprocess.max_range / 100.0;
+    }
+};
+
+enum class FrameStatus {
+    kOk,             ///< registered to the map
+    kFirstFrame,     ///< the map was empty: the pose is the prediction (identity at start)
+    kNoValidPoints,  ///< nothing survived preprocessing: the pose is the prediction, map unchanged
+    kNotConverged,   ///< the iteration limit was reached; the pose is the last iterate
+    kNoCorrespondences  ///< no source point found a map point within the threshold: the prediction
+};
+
+inline const char *toString(FrameStatus s) {
+    switch (s) {
+        case FrameStatus::kOk:
+            return "ok";
+        case FrameStatus::kFirstFrame:
+            return "first_frame";
+        case FrameStatus::kNoValidPoints:
+            return "no_valid_points";
+        case FrameStatus::kNotConverged:
+            return "not_converged";
+        case FrameStatus::kNoCorrespondences:
+            return "no_correspondences";
+    }
+    return "unknown";
+}
+
+/// Wall-clock time of each stage of one frame, in milliseconds (the paper's Table II).
+struct StageTimes {
+    double preprocess = 0.0;
+    double dynamic_removal = 0.0;
+    double downsample = 0.0;
+    double registration = 0.0;  ///< association + optimisation
+    double map_update = 0.0;
+    double total() const {
+        return preprocess + dynamic_removal + downsample + registration + map_update;
+    }
+};
+
+struct FrameResult {
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  ///< sensor pose in the first frame
+    FrameStatus status = FrameStatus::kOk;
+    PreprocessStats preprocess;
+    std::size_t num_frame_points = 0;   ///< after 0.5 v downsampling (what enters the map)
+    std::size_t num_source_points = 0;  ///< after 1.5 v downsampling (what is registered)
+    RegistrationResult registration;
+    double sigma = 0.0;  ///< adaptive threshold used for this frame
+    StageTimes times;
+};
+
+template <class PointT,
+          class LabelPolicy = IgnoreLabels,
+          class DownsamplePolicy = UniformVoxelDownsample,
+          class AssociationPolicy = NearestNeighbor,
+          class MapPolicy = VoxelHashMap>
+class SageICP {
+  public:
+    struct Config {
+        PipelineSetting pipeline;
+        typename LabelPolicy::Setting labels;
+        typename DownsamplePolicy::Setting downsample;
+        typename AssociationPolicy::Setting association;
+        typename MapPolicy::Setting map;
+    };
+
+    explicit SageICP(const Config &config = Config())
+        : config_(validated(config)),
+          labels_(config_.labels),
+          downsample_(config_.downsample),
+          association_(config_.association),
+          map_(config_.map, config_.pipeline.voxelSize(), config_.pipeline.preprocess.max_range),
+          threshold_(config_.pipeline.threshold, config_.pipeline.preprocess.max_range),
+          threads_(detail::resolveThreads(config_.pipeline.num_threads)) {}
+
+    /// Registers one scan. Labels and times come from PointTraits unless given here (each array,
+    /// when given, holds one entry per point).
+    FrameResult registerFrame(const PointT *points,
+                              std::size_t n,
+                              const std::uint32_t *labels = nullptr,
+                              const double *times = nullptr) {
+        using Clock = std::chrono::steady_clock;
+        const auto ms = [](Clock::time_point a, Clock::time_point b) {
+            return std::chrono::duration<double, std::milli>(b - a).count();
+        };
+        FrameResult result;
+        const auto t0 = Clock::now();
+        const LabelledCloud cloud =
+            preprocess(points, n, labels, times, last_delta_, config_.pipeline.preprocess, labels_,
+                       result.preprocess);
+        const auto t1 = Clock::now();
+        const double v = config_.pipeline.voxelSize();
+        const LabelledCloud frame = downsample_.apply(cloud, 0.5, v, labels_);
+        const LabelledCloud source = downsample_.apply(frame, 1.5, v, labels_);
+        const auto t2 = Clock::now();
+        result.num_frame_points = frame.size();
+        result.num_source_points = source.size();
+
+        // Constant-velocity prediction, then ICP against the local map (KISS-ICP Alg. 1).
+        const Eigen::Isometry3d prediction = last_pose_ * last_delta_;
+        result.sigma = threshold_.sigma();
+        const double kappa = config_.pipeline.registration.kernel == KernelScale::kSigma
+                                 ? result.sigma
+                                 : result.sigma / 3.0;
+        result.registration =
+            alignPointsToMap(source, map_, association_, prediction, 3.0 * result.sigma, kappa,
+                             config_.pipeline.registration, threads_);
+        const Eigen::Isometry3d pose = result.registration.pose;
+        const auto t3 = Clock::now();
+        result.status = statusOf(result, source);
+
+        if (!frame.empty()) {
+            threshold_.update(prediction.inverse() * pose);
+            map_.update(transformed(frame, pose), pose.translation(), labels_);
+        }
+        last_delta_ = last_pose_.inverse() * pose;
+        last_pose_ = pose;
+        const auto t4 = Clock::now();
+        result.pose = pose;
+        result.times = {ms(t0, t1), 0.0, ms(t1, t2), ms(t2, t3), ms(t3, t4)};
+        return result;
+    }
+
+    /// Registers a scan held in any contiguous container of PointT.
+    template <class Container>
+    FrameResult registerFrame(const Container &scan) {
+        return registerFrame(scan.data(), scan.size());
+    }
+
+    /// Registers a scan with a separate label array (SemanticKITTI `.label` words).
+    template <class Container>
+    FrameResult registerFrame(const Container &scan, const std::vector<std::uint32_t> &labels) {
+        if (labels.size() != scan.size()) {
+            throw std::invalid_argument("SageICP::registerFrame: " + std::to_string(labels.size()) +
+                                        " labels for " + std::to_string(scan.size()) + " points");
+        }
+        return registerFrame(scan.data(), scan.size(), labels.data());
+    }
+
+    const Eigen::Isometry3d &pose() const { return last_pose_; }
+    const Eigen::Isometry3d &lastDelta() const { return last_delta_; }
+    const MapPolicy &map() const { return map_; }
+    const Config &config() const { return config_; }
+    double sigma() const { return threshold_.sigma(); }
+
+  private:
+    static Config validated(const Config &c) {
+        const auto &p = c.pipeline;
+        if (!(p.preprocess.max_range > 0.0) || !(p.preprocess.min_range >= 0.0) ||
+            p.preprocess.min_range >= p.preprocess.max_range) {
+            throw std::invalid_argument("SageICP: need 0 <= min_range < max_range");
+        }
+        if (!(p.voxelSize() > 0.0)) throw std::invalid_argument("SageICP: voxel_size must be > 0");
+        if (!(p.threshold.initial_threshold > 0.0)) {
+            throw std::invalid_argument("SageICP: initial_threshold must be > 0");
+        }
+        if (p.registration.max_iterations < 1) {
+            throw std::invalid_argument("SageICP: max_iterations must be >= 1");
+        }
+        return c;
+    }
+
+    FrameStatus statusOf(const FrameResult &r, const LabelledCloud &source) const {
+        if (source.empty()) return FrameStatus::kNoValidPoints;
+        if (map_.empty()) return FrameStatus::kFirstFrame;
+        if (r.registration.correspondences == 0) return FrameStatus::kNoCorrespondences;
+        if (!r.registration.converged) return FrameStatus::kNotConverged;
+        return FrameStatus::kOk;
+    }
+
+    static LabelledCloud transformed(const LabelledCloud &cloud, const Eigen::Isometry3d &T) {
+        LabelledCloud out;
+        out.labels = cloud.labels;
+        out.points.resize(cloud.size());
+        for (std::size_t i = 0; i < cloud.size(); ++i) out.points[i] = T * cloud.points[i];
+        return out;
+    }
+
+    Config config_;
+    LabelPolicy labels_;
+    DownsamplePolicy downsample_;
+    AssociationPolicy association_;
+    MapPolicy map_;
+    AdaptiveThreshold threshold_;
+    int threads_;
+    Eigen::Isometry3d last_pose_ = Eigen::Isometry3d::Identity();
+    Eigen::Isometry3d last_delta_ = Eigen::Isometry3d::Identity();
+};
+
+}  // namespace sage_icp

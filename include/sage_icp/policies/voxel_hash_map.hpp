@@ -1,0 +1,72 @@
+// MapPolicy of KISS-ICP: up to `max_points_per_voxel` points per voxel, none closer than
+// sqrt(v^2 / N) to a point already there, and voxels beyond `max_distance` dropped after each
+// update.
+//
+// The MapPolicy concept:
+//   struct Setting;   MapPolicy(const Setting &, double pipeline_voxel_size, double max_range);
+//   template <class Labels>
+//   void update(const LabelledCloud &world_points, const Eigen::Vector3d &origin, const Labels &);
+//   template <class F> void forEachCandidate(const Eigen::Vector3d &p, F &&f) const;
+//   bool empty() const;  std::size_t numVoxels() const, numPoints() const;
+//   LabelledCloud points() const;  void clear();
+#pragma once
+
+#include <cmath>
+
+#include "sage_icp/detail/voxel_store.hpp"
+
+namespace sage_icp {
+
+class VoxelHashMap {
+  public:
+    struct Setting {
+        double voxel_size = 0.0;        ///< 0: the pipeline's voxel size
+        int max_points_per_voxel = 20;  ///< N
+        double max_distance = 0.0;      ///< 0: the pipeline's max_range
+    };
+
+    VoxelHashMap(const Setting &setting, double pipeline_voxel_size, double max_range)
+        : store_(setting.voxel_size > 0.0 ? setting.voxel_size : pipeline_voxel_size),
+          max_points_(static_cast<std::size_t>(setting.max_points_per_voxel)),
+          max_distance_(setting.max_distance > 0.0 ? setting.max_distance : max_range),
+          min_spacing2_(store_.voxelSize() * store_.voxelSize() / setting.max_points_per_voxel) {}
+
+    template <class Labels>
+    void update(const LabelledCloud &world_points, const Eigen::Vector3d &origin, const Labels &) {
+        for (std::size_t i = 0; i < world_points.size(); ++i) {
+            add(world_points.points[i], world_points.labels[i]);
+        }
+        store_.removeFarFrom(origin, max_distance_);
+    }
+
+    template <typename F>
+    void forEachCandidate(const Eigen::Vector3d &p, F &&f) const {
+        store_.forEachCandidate(p, std::forward<F>(f));
+    }
+
+    double voxelSize() const { return store_.voxelSize(); }
+    bool empty() const { return store_.empty(); }
+    std::size_t numVoxels() const { return store_.numVoxels(); }
+    std::size_t numPoints() const { return store_.numPoints(); }
+    LabelledCloud points() const { return store_.points(); }
+    const detail::VoxelPoints *voxel(const Voxel &v) const { return store_.find(v); }
+    void clear() { store_.clear(); }
+
+  private:
+    void add(const Eigen::Vector3d &p, Label label) {
+        detail::VoxelPoints &block = store_.at(toVoxel(p, store_.voxelSize()), max_points_);
+        if (block.size() >= max_points_) return;
+        for (const auto &q : block.points) {
+            if ((q - p).squaredNorm() < min_spacing2_) return;
+        }
+        block.points.push_back(p);
+        block.labels.push_back(label);
+    }
+
+    detail::VoxelStore store_;
+    std::size_t max_points_;
+    double max_distance_;
+    double min_spacing2_;
+};
+
+}  // namespace sage_icp

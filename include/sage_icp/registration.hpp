@@ -1,0 +1,114 @@
+// Point-to-point ICP by Gauss-Newton on SE(3) with a Geman-McClure robust kernel
+// (KISS-ICP, Vizzo et al. 2023, eq. 5-7). Association and the normal equations are computed
+// together, block by block, so no correspondence list is stored.
+#pragma once
+
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
+#include <vector>
+
+#include "sage_icp/detail/parallel.hpp"
+#include "sage_icp/labelled_cloud.hpp"
+#include "sage_icp/se3.hpp"
+
+namespace sage_icp {
+
+/// kappa of the Geman-McClure weight w = kappa^2 / (kappa + r^2)^2.
+enum class KernelScale {
+    kSigma,      ///< kappa = sigma (KISS-ICP >= 1.2; avoids stalls at standstill)
+    kSigmaThird  ///< kappa = sigma / 3 (KISS-ICP < 1.2 and the SAGE-ICP reference code)
+};
+
+struct RegistrationSetting {
+    int max_iterations = 500;
+    double convergence = 1e-4;  ///< stop when |dx| falls below this
+    KernelScale kernel = KernelScale::kSigma;
+};
+
+struct RegistrationResult {
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    int iterations = 0;
+    std::size_t correspondences = 0;  ///< in the last iteration
+    bool converged = false;
+    Eigen::Matrix<double, 6, 6> hessian = Eigen::Matrix<double, 6, 6>::Zero();  ///< J^T W J
+};
+
+namespace detail {
+
+struct NormalEquations {
+    Eigen::Matrix<double, 6, 6> JTJ = Eigen::Matrix<double, 6, 6>::Zero();
+    Vector6d JTr = Vector6d::Zero();
+    std::size_t count = 0;
+
+    /// Adds one residual r = p - q with Jacobian J = [I | -[p]x] and weight w.
+    void add(const Eigen::Vector3d &p, const Eigen::Vector3d &r, double w) {
+        Eigen::Matrix<double, 3, 6> J;
+        J.leftCols<3>().setIdentity();
+        J.rightCols<3>() = -hat(p);
+        JTJ.noalias() += w * J.transpose() * J;
+        JTr.noalias() += w * J.transpose() * r;
+        ++count;
+    }
+    void operator+=(const NormalEquations &o) {
+        JTJ += o.JTJ;
+        JTr += o.JTr;
+        count += o.count;
+    }
+};
+
+/// Fixed block size: partial sums depend on it, never on the thread count.
+inline constexpr std::size_t kBlockSize = 256;
+
+}  // namespace detail
+
+/// Aligns `source` (sensor frame) to `map`, starting from `initial_guess`; correspondences
+/// farther than `max_distance` are rejected and the kernel scale is `kernel_scale`.
+template <class Map, class Association>
+RegistrationResult alignPointsToMap(const LabelledCloud &source,
+                                    const Map &map,
+                                    const Association &association,
+                                    const Eigen::Isometry3d &initial_guess,
+                                    double max_distance,
+                                    double kernel_scale,
+                                    const RegistrationSetting &setting,
+                                    int num_threads) {
+    RegistrationResult result;
+    result.pose = initial_guess;
+    if (map.empty() || source.empty()) return result;
+
+    const double kappa2 = kernel_scale * kernel_scale;
+    const std::size_t num_blocks = (source.size() + detail::kBlockSize - 1) / detail::kBlockSize;
+    std::vector<detail::NormalEquations> partial(num_blocks);
+    Eigen::Isometry3d T = initial_guess;
+    for (int it = 0; it < setting.max_iterations; ++it) {
+        detail::parallelFor(num_blocks, num_threads, [&](std::size_t b) {
+            detail::NormalEquations ne;
+            const std::size_t end = std::min(source.size(), (b + 1) * detail::kBlockSize);
+            for (std::size_t i = b * detail::kBlockSize; i < end; ++i) {
+                const Eigen::Vector3d p = T * source.points[i];
+                Eigen::Vector3d q = Eigen::Vector3d::Zero();
+                if (!association.find(map, p, source.labels[i], max_distance, q)) continue;
+                const Eigen::Vector3d r = p - q;
+                const double denom = kernel_scale + r.squaredNorm();
+                ne.add(p, r, kappa2 / (denom * denom));
+            }
+            partial[b] = ne;
+        });
+        detail::NormalEquations total;
+        for (const auto &ne : partial) total += ne;
+        result.iterations = it + 1;
+        result.correspondences = total.count;
+        result.hessian = total.JTJ;
+        if (total.count == 0) break;
+        const Vector6d dx = total.JTJ.ldlt().solve(-total.JTr);
+        T = se3Exp(dx) * T;
+        if (dx.norm() < setting.convergence) {
+            result.converged = true;
+            break;
+        }
+    }
+    result.pose = normalized(T);
+    return result;
+}
+
+}  // namespace sage_icp

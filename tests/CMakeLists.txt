@@ -1,0 +1,31 @@
+find_package(Catch2 REQUIRED)
+include(Catch)
+
+# Every tests/test_*.cpp is part of one Catch2 executable; ctest sees each TEST_CASE.
+file(GLOB SAGE_ICP_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+add_executable(sage_icp_tests main.cpp ${SAGE_ICP_TEST_SOURCES})
+target_link_libraries(sage_icp_tests PRIVATE sage_icp::sage_icp Catch2::Catch2)
+if(TARGET sage_icp_simulator)
+  target_link_libraries(sage_icp_tests PRIVATE sage_icp_simulator)
+  target_compile_definitions(sage_icp_tests PRIVATE SAGE_ICP_HAVE_SIMULATOR=1)
+endif()
+target_compile_options(sage_icp_tests PRIVATE ${SAGE_ICP_WARNINGS})
+target_include_directories(sage_icp_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# Real data lives beside the project in ../shared/data; SAGE_ICP_DATA_DIR overrides at run time.
+target_compile_definitions(sage_icp_tests PRIVATE
+  SAGE_ICP_DEFAULT_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
+  SAGE_ICP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SAGE_ICP_BINARY_DIR="${PROJECT_BINARY_DIR}")
+catch_discover_tests(sage_icp_tests WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+
+# Packaging: a consumer against the installed package, and one vendoring this checkout.
+add_test(NAME packaging.find_package
+         COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR}/examples/consumer_find_package
+                 -DBUILD=${CMAKE_CURRENT_BINARY_DIR}/consumer_find_package
+                 -DPREFIX=${CMAKE_CURRENT_BINARY_DIR}/consumer_install
+                 -DPROJECT_BUILD=${PROJECT_BINARY_DIR} -P ${PROJECT_SOURCE_DIR}/cmake/run_consumer.cmake)
+add_test(NAME packaging.fetchcontent
+         COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR}/examples/consumer_fetchcontent
+                 -DBUILD=${CMAKE_CURRENT_BINARY_DIR}/consumer_fetchcontent
+                 -DSAGE_ICP_SOURCE=${PROJECT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/cmake/run_consumer.cmake)
+set_tests_properties(packaging.find_package packaging.fetchcontent PROPERTIES LABELS packaging)

@@ -1,0 +1,111 @@
+// Properties of the geometric building blocks: SE(3) maps, voxel indexing, the adaptive threshold
+// and the KISS-ICP voxel map.
+#include <catch2/catch.hpp>
+#include <random>
+
+#include "sage_icp/adaptive_threshold.hpp"
+#include "sage_icp/policies/ignore_labels.hpp"
+#include "sage_icp/policies/voxel_hash_map.hpp"
+#include "sage_icp/se3.hpp"
+#include "sage_icp/voxel.hpp"
+#include "synthetic_scene.hpp"
+
+using namespace sage_icp;
+using sage_icp::test::uniform;
+
+TEST_CASE("se3Exp and se3Log are inverse over random twists", "[se3]") {
+    std::mt19937_64 rng(7);
+    for (int k = 0; k < 500; ++k) {
+        Vector6d xi;
+        for (int i = 0; i < 6; ++i) xi[i] = uniform(rng, -2.0, 2.0);
+        // Scale the rotation part over orders of magnitude, down to the Taylor branch.
+        xi.tail<3>() *= std::pow(10.0, -static_cast<double>(k % 9));
+        if (xi.tail<3>().norm() > 3.0) xi.tail<3>() *= 3.0 / xi.tail<3>().norm();
+        const Eigen::Isometry3d T = se3Exp(xi);
+        CHECK((T.linear().transpose() * T.linear() - Eigen::Matrix3d::Identity()).norm() < 1e-12);
+        CHECK((se3Log(T) - xi).norm() < 1e-9);
+        CHECK((se3Exp(se3Log(T)).matrix() - T.matrix()).norm() < 1e-12);
+    }
+}
+
+TEST_CASE("se3Exp matches the Lie-algebra series on small twists", "[se3]") {
+    Vector6d xi;
+    xi << 0.1, -0.2, 0.3, 0.01, -0.02, 0.015;
+    Eigen::Matrix4d X = Eigen::Matrix4d::Zero();
+    X.topLeftCorner<3, 3>() = hat(xi.tail<3>());
+    X.topRightCorner<3, 1>() = xi.head<3>();
+    Eigen::Matrix4d series = Eigen::Matrix4d::Identity(), term = Eigen::Matrix4d::Identity();
+    for (int n = 1; n < 20; ++n) {
+        term = term * X / n;
+        series += term;
+    }
+    CHECK((se3Exp(xi).matrix() - series).norm() < 1e-12);
+}
+
+TEST_CASE("voxel indices floor toward negative infinity", "[voxel]") {
+    CHECK(toVoxel({0.0, 0.0, 0.0}, 1.0) == Voxel(0, 0, 0));
+    CHECK(toVoxel({-0.01, 0.5, -1.0}, 1.0) == Voxel(-1, 0, -1));
+    CHECK(toVoxel({-0.49, -0.51, 0.49}, 0.5) == Voxel(-1, -2, 0));
+    // Points on both sides of an axis never share a voxel (truncation would merge them).
+    std::mt19937_64 rng(3);
+    for (int k = 0; k < 1000; ++k) {
+        const double v = uniform(rng, 0.1, 2.0), a = uniform(rng, 1e-6, 0.999) * v;
+        CHECK(toVoxel({a, 0, 0}, v).x() == 0);
+        CHECK(toVoxel({-a, 0, 0}, v).x() == -1);
+    }
+    // The hash is defined (unsigned arithmetic) for extreme indices.
+    const VoxelHash h;
+    CHECK(h(Voxel(-2147483647 - 1, 2147483647, -1)) == h(Voxel(-2147483647 - 1, 2147483647, -1)));
+}
+
+TEST_CASE("adaptive threshold follows KISS-ICP's running RMS", "[threshold]") {
+    AdaptiveThreshold::Setting s;  // tau0 = 2 m, delta_min = 0.1 m
+    AdaptiveThreshold th(s, 100.0);
+    CHECK(th.sigma() == Approx(2.0));
+    // A pure translation of 0.05 m is below delta_min: ignored.
+    Eigen::Isometry3d d = Eigen::Isometry3d::Identity();
+    d.translation() = Eigen::Vector3d(0.03, 0.04, 0.0);
+    th.update(d);
+    CHECK(th.sigma() == Approx(2.0));
+    // 0.5 m translation: sigma = sqrt((4 + 0.25) / 2).
+    d.translation() = Eigen::Vector3d(0.3, 0.4, 0.0);
+    th.update(d);
+    CHECK(th.sigma() == Approx(std::sqrt(4.25 / 2.0)));
+    // Rotation of 0.01 rad about z adds 2 * 100 * sin(0.005) to the translation's 0.5.
+    d.linear() = Eigen::AngleAxisd(0.01, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    const double delta = 0.5 + 200.0 * std::sin(0.005);
+    CHECK(th.modelError(d) == Approx(delta));
+    th.update(d);
+    CHECK(th.sigma() == Approx(std::sqrt((4.25 + delta * delta) / 3.0)));
+}
+
+TEST_CASE("KISS voxel map caps points, keeps minimum spacing and drops far voxels", "[map]") {
+    VoxelHashMap::Setting s;
+    s.voxel_size = 1.0;
+    s.max_points_per_voxel = 4;  // min spacing sqrt(1/4) = 0.5 m
+    s.max_distance = 10.0;
+    VoxelHashMap map(s, 1.0, 100.0);
+    const IgnoreLabels labels;
+    LabelledCloud pts;
+    pts.push_back({0.1, 0.1, 0.1}, 0);
+    pts.push_back({0.3, 0.1, 0.1}, 0);  // 0.2 m from the first: refused
+    pts.push_back({0.7, 0.1, 0.1}, 0);  // 0.6 m: kept
+    pts.push_back({0.1, 0.7, 0.1}, 0);
+    pts.push_back({0.1, 0.1, 0.7}, 0);
+    pts.push_back({0.7, 0.7, 0.7}, 0);   // fifth admissible point: over the cap of 4
+    pts.push_back({-0.1, 0.1, 0.1}, 0);  // voxel (-1, 0, 0)
+    map.update(pts, Eigen::Vector3d::Zero(), labels);
+    REQUIRE(map.voxel(Voxel(0, 0, 0)) != nullptr);
+    CHECK(map.voxel(Voxel(0, 0, 0))->size() == 4);
+    CHECK(map.voxel(Voxel(0, 0, 0))->points[1].x() == Approx(0.7));
+    CHECK(map.voxel(Voxel(-1, 0, 0))->size() == 1);
+    CHECK(map.numPoints() == 5);
+
+    // Moving the origin 10 m away erases voxels whose first point is >= 10 m away, keeps others.
+    LabelledCloud far;
+    far.push_back({19.5, 0.5, 0.5}, 0);
+    map.update(far, Eigen::Vector3d(10.05, 0.1, 0.1), labels);
+    CHECK(map.voxel(Voxel(0, 0, 0)) != nullptr);   // first point 9.95 m away: kept
+    CHECK(map.voxel(Voxel(-1, 0, 0)) == nullptr);  // 10.15 m: erased
+    CHECK(map.voxel(Voxel(19, 0, 0)) != nullptr);
+}
