@@ -14,6 +14,9 @@ if(SAGE_ICP_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TY
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nanoflann REQUIRED)
 find_package(tsl-robin-map REQUIRED)
@@ -25,15 +28,15 @@ target_include_directories(sage_icp INTERFACE
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(sage_icp INTERFACE Eigen3::Eigen nanoflann::nanoflann tsl::robin_map)
+set(SAGE_ICP_WITH_OPENMP OFF)
 if(SAGE_ICP_USE_OPENMP)
   find_package(OpenMP COMPONENTS CXX)
   if(OpenMP_CXX_FOUND)
     target_link_libraries(sage_icp INTERFACE OpenMP::OpenMP_CXX)
+    set(SAGE_ICP_WITH_OPENMP ON)
   endif()
 endif()
 
-include(GNUInstallDirs)
-include(CMakePackageConfigHelpers)
 install(TARGETS sage_icp EXPORT sage_icpTargets)
 install(DIRECTORY include/sage_icp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT sage_icpTargets NAMESPACE sage_icp::
