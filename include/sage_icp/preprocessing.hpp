@@ -7,7 +7,9 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <vector>
 
+#include "sage_icp/detail/parallel.hpp"
 #include "sage_icp/labelled_cloud.hpp"
 #include "sage_icp/point_traits.hpp"
 #include "sage_icp/se3.hpp"
@@ -33,13 +35,21 @@ struct PreprocessStats {
     bool deskewed = false;
 };
 
+/// Rotates p by 0.205 deg about the axis k = (p x z) / |p x z|. Since k is orthogonal to p,
+/// Rodrigues' formula reduces to p cos(a) + (k x p) sin(a), with k x p = (-x z, -y z, x^2 + y^2) /
+/// r_xy.
 inline Eigen::Vector3d correctKittiVerticalAngle(const Eigen::Vector3d &p) {
     constexpr double kOffset = 0.205 * M_PI / 180.0;
-    const Eigen::Vector3d axis = p.cross(Eigen::Vector3d::UnitZ());
-    const double n = axis.norm();
-    if (n < 1e-12) return p;  // on the z axis the rotation axis is undefined; nothing to correct
-    return Eigen::AngleAxisd(kOffset, axis / n) * p;
+    static const double c = std::cos(kOffset), s = std::sin(kOffset);
+    const double r_xy = std::sqrt(p.x() * p.x() + p.y() * p.y());
+    if (r_xy < 1e-12) return p;  // on the z axis the rotation axis is undefined; nothing to correct
+    return c * p + (s / r_xy) * Eigen::Vector3d(-p.x() * p.z(), -p.y() * p.z(), r_xy * r_xy);
 }
+
+namespace detail {
+/// Points per preprocessing block; blocks are concatenated in order, whatever the thread count.
+inline constexpr std::size_t kPreprocessBlock = 8192;
+}  // namespace detail
 
 /// Reads `n` user points through PointTraits. `labels` (optional) overrides the points' own labels;
 /// `times` (optional) overrides their own times. `last_delta` is the previous frame-to-frame
@@ -52,7 +62,8 @@ LabelledCloud preprocess(const PointT *points,
                          const Eigen::Isometry3d &last_delta,
                          const PreprocessSetting &setting,
                          const Labels &label_policy,
-                         PreprocessStats &stats) {
+                         PreprocessStats &stats,
+                         int num_threads = 1) {
     using Traits = PointTraits<PointT>;
     stats = PreprocessStats{};
     stats.input = n;
@@ -77,37 +88,56 @@ LabelledCloud preprocess(const PointT *points,
     stats.deskewed = deskew;
     const Vector6d omega = deskew ? se3Log(last_delta) : Vector6d::Zero();
 
+    const std::size_t num_blocks = (n + detail::kPreprocessBlock - 1) / detail::kPreprocessBlock;
+    std::vector<LabelledCloud> blocks(num_blocks);
+    std::vector<PreprocessStats> block_stats(num_blocks);
+    detail::parallelFor(num_blocks, num_threads, [&](std::size_t b) {
+        LabelledCloud &out = blocks[b];
+        PreprocessStats &st = block_stats[b];
+        const std::size_t end = std::min(n, (b + 1) * detail::kPreprocessBlock);
+        out.reserve(end - b * detail::kPreprocessBlock);
+        for (std::size_t i = b * detail::kPreprocessBlock; i < end; ++i) {
+            Eigen::Vector3d p = Traits::position(points[i]);
+            if (!p.allFinite()) {
+                ++st.non_finite;
+                continue;
+            }
+            if (setting.kitti_vertical_correction) p = correctKittiVerticalAngle(p);
+            if (deskew) {
+                const double t = time_of(i);
+                // A point without a usable time is left where the sensor saw it.
+                if (std::isfinite(t)) p = se3Exp(((t - t_min) / (t_max - t_min) - 1.0) * omega) * p;
+            }
+            const double range = p.norm();
+            if (!(range < setting.max_range && range > setting.min_range)) {
+                ++st.out_of_range;
+                continue;
+            }
+            std::uint32_t raw = 0;
+            if (labels != nullptr) {
+                raw = labels[i];
+            } else if constexpr (Traits::has_label) {
+                raw = Traits::label(points[i]);
+            }
+            const Label label = label_policy.classify(raw, range);
+            if (label == kDropPoint) {
+                ++st.label_dropped;
+                continue;
+            }
+            out.push_back(p, label);
+        }
+    });
+
     LabelledCloud out;
-    out.reserve(n);
-    for (std::size_t i = 0; i < n; ++i) {
-        Eigen::Vector3d p = Traits::position(points[i]);
-        if (!p.allFinite()) {
-            ++stats.non_finite;
-            continue;
-        }
-        if (setting.kitti_vertical_correction) p = correctKittiVerticalAngle(p);
-        if (deskew) {
-            const double t = time_of(i);
-            // A point without a usable time is left where the sensor saw it.
-            if (std::isfinite(t)) p = se3Exp(((t - t_min) / (t_max - t_min) - 1.0) * omega) * p;
-        }
-        const double range = p.norm();
-        if (!(range < setting.max_range && range > setting.min_range)) {
-            ++stats.out_of_range;
-            continue;
-        }
-        std::uint32_t raw = 0;
-        if (labels != nullptr) {
-            raw = labels[i];
-        } else if constexpr (Traits::has_label) {
-            raw = Traits::label(points[i]);
-        }
-        const Label label = label_policy.classify(raw, range);
-        if (label == kDropPoint) {
-            ++stats.label_dropped;
-            continue;
-        }
-        out.push_back(p, label);
+    std::size_t total = 0;
+    for (const auto &block : blocks) total += block.size();
+    out.reserve(total);
+    for (std::size_t b = 0; b < num_blocks; ++b) {
+        out.points.insert(out.points.end(), blocks[b].points.begin(), blocks[b].points.end());
+        out.labels.insert(out.labels.end(), blocks[b].labels.begin(), blocks[b].labels.end());
+        stats.non_finite += block_stats[b].non_finite;
+        stats.out_of_range += block_stats[b].out_of_range;
+        stats.label_dropped += block_stats[b].label_dropped;
     }
     stats.kept = out.size();
     return out;

@@ -40,14 +40,40 @@ struct NormalEquations {
     Vector6d JTr = Vector6d::Zero();
     std::size_t count = 0;
 
-    /// Adds one residual r = p - q with Jacobian J = [I | -[p]x] and weight w.
+    /// Adds one residual r = p - q with Jacobian J = [I | -[p]x] and weight w, writing J^T J in
+    /// closed form: [[I, -[p]x], [[p]x, |p|^2 I - p p^T]] (only the upper triangle is accumulated;
+    /// solve() mirrors it).
     void add(const Eigen::Vector3d &p, const Eigen::Vector3d &r, double w) {
-        Eigen::Matrix<double, 3, 6> J;
-        J.leftCols<3>().setIdentity();
-        J.rightCols<3>() = -hat(p);
-        JTJ.noalias() += w * J.transpose() * J;
-        JTr.noalias() += w * J.transpose() * r;
+        const double x = p.x(), y = p.y(), z = p.z();
+        double *H = JTJ.data();  // column-major: H[row + 6 * col]
+        H[0] += w;
+        H[7] += w;
+        H[14] += w;
+        // Top-right block -[p]x (rows 0..2, cols 3..5).
+        H[0 + 6 * 4] += w * z;
+        H[0 + 6 * 5] -= w * y;
+        H[1 + 6 * 3] -= w * z;
+        H[1 + 6 * 5] += w * x;
+        H[2 + 6 * 3] += w * y;
+        H[2 + 6 * 4] -= w * x;
+        // Bottom-right block |p|^2 I - p p^T.
+        H[3 + 6 * 3] += w * (y * y + z * z);
+        H[3 + 6 * 4] -= w * x * y;
+        H[3 + 6 * 5] -= w * x * z;
+        H[4 + 6 * 4] += w * (x * x + z * z);
+        H[4 + 6 * 5] -= w * y * z;
+        H[5 + 6 * 5] += w * (x * x + y * y);
+        // J^T r = [r, p x r].
+        JTr.head<3>() += w * r;
+        JTr.tail<3>() += w * p.cross(r);
         ++count;
+    }
+    /// The full symmetric J^T J from the accumulated upper triangle.
+    Eigen::Matrix<double, 6, 6> hessian() const {
+        Eigen::Matrix<double, 6, 6> H = JTJ;
+        H.triangularView<Eigen::StrictlyLower>() =
+            H.transpose().triangularView<Eigen::StrictlyLower>();
+        return H;
     }
     void operator+=(const NormalEquations &o) {
         JTJ += o.JTJ;
@@ -98,9 +124,9 @@ RegistrationResult alignPointsToMap(const LabelledCloud &source,
         for (const auto &ne : partial) total += ne;
         result.iterations = it + 1;
         result.correspondences = total.count;
-        result.hessian = total.JTJ;
+        result.hessian = total.hessian();
         if (total.count == 0) break;
-        const Vector6d dx = total.JTJ.ldlt().solve(-total.JTr);
+        const Vector6d dx = result.hessian.ldlt().solve(-total.JTr);
         T = se3Exp(dx) * T;
         if (dx.norm() < setting.convergence) {
             result.converged = true;

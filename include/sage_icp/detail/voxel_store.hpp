@@ -5,6 +5,9 @@
 #include <tsl/robin_map.h>
 
 #include <Eigen/Core>
+#include <array>
+#include <limits>
+#include <type_traits>
 #include <vector>
 
 #include "sage_icp/labelled_cloud.hpp"
@@ -17,6 +20,13 @@ struct VoxelPoints {
     std::vector<Label> labels;
     std::size_t size() const { return points.size(); }
 };
+
+/// The 26 neighbours of a voxel: faces, then edges, then corners (nearest first on average).
+inline constexpr std::array<std::array<int, 3>, 26> kNeighbourOffsets = {
+    {{-1, 0, 0},  {1, 0, 0},   {0, -1, 0}, {0, 1, 0},   {0, 0, -1},   {0, 0, 1},   {-1, -1, 0},
+     {-1, 1, 0},  {1, -1, 0},  {1, 1, 0},  {-1, 0, -1}, {-1, 0, 1},   {1, 0, -1},  {1, 0, 1},
+     {0, -1, -1}, {0, -1, 1},  {0, 1, -1}, {0, 1, 1},   {-1, -1, -1}, {-1, -1, 1}, {-1, 1, -1},
+     {-1, 1, 1},  {1, -1, -1}, {1, -1, 1}, {1, 1, -1},  {1, 1, 1}}};
 
 class VoxelStore {
   public:
@@ -48,20 +58,42 @@ class VoxelStore {
         return it == map_.end() ? nullptr : &it->second;
     }
 
-    /// Calls f(q, label) for every point in the 3x3x3 voxels around p.
+    /// Calls f(q, label) for the points in the 3x3x3 voxels around p, the voxel of p first.
+    /// When f returns a double, it is read as a bound on the squared distance of anything still
+    /// useful to the caller: voxels whose closest face lies at or beyond it are skipped without a
+    /// lookup. That is exact for any caller whose bound is honest, and it skips most of the 27
+    /// voxels once a near neighbour has been found. When f returns void, every voxel is visited.
     template <typename F>
     void forEachCandidate(const Eigen::Vector3d &p, F &&f) const {
+        constexpr bool kPrunes =
+            std::is_same_v<std::invoke_result_t<F &, const Eigen::Vector3d &, Label>, double>;
         const Voxel c = toVoxel(p, voxel_size_);
-        for (int dx = -1; dx <= 1; ++dx) {
-            for (int dy = -1; dy <= 1; ++dy) {
-                for (int dz = -1; dz <= 1; ++dz) {
-                    const auto it = map_.find(Voxel(c.x() + dx, c.y() + dy, c.z() + dz));
-                    if (it == map_.end()) continue;
-                    const VoxelPoints &block = it->second;
-                    for (std::size_t i = 0; i < block.size(); ++i)
-                        f(block.points[i], block.labels[i]);
+        // Distance from p to the lower and upper faces of its voxel along each axis.
+        const Eigen::Vector3d low = p - c.cast<double>() * voxel_size_;
+        const Eigen::Vector3d high = Eigen::Vector3d::Constant(voxel_size_) - low;
+        double bound = std::numeric_limits<double>::infinity();
+        const auto visit = [&](const VoxelPoints &block) {
+            for (std::size_t i = 0; i < block.size(); ++i) {
+                if constexpr (kPrunes) {
+                    bound = f(block.points[i], block.labels[i]);
+                } else {
+                    f(block.points[i], block.labels[i]);
                 }
             }
+        };
+        if (const auto it = map_.find(c); it != map_.end()) visit(it->second);
+        for (const auto &offset : kNeighbourOffsets) {
+            if constexpr (kPrunes) {
+                double d2 = 0.0;
+                for (int a = 0; a < 3; ++a) {
+                    const double gap = offset[a] < 0 ? low[a] : offset[a] > 0 ? high[a] : 0.0;
+                    d2 += gap * gap;
+                }
+                if (d2 >= bound) continue;
+            }
+            const auto it =
+                map_.find(Voxel(c.x() + offset[0], c.y() + offset[1], c.z() + offset[2]));
+            if (it != map_.end()) visit(it->second);
         }
     }
 

@@ -6,7 +6,8 @@
 //   template <class Map>
 //   bool find(const Map &, const Eigen::Vector3d &p, Label label, double max_distance,
 //             Eigen::Vector3d &match) const;
-// Map::forEachCandidate(p, f) calls f(const Eigen::Vector3d &q, Label) for each candidate.
+// Map::forEachCandidate(p, f) calls f(const Eigen::Vector3d &q, Label) for each candidate; f may
+// return the squared distance beyond which nothing can improve its choice (see voxel_store.hpp).
 #pragma once
 
 #include <Eigen/Core>
@@ -28,15 +29,19 @@ struct NearestNeighbor {
               Label /*label*/,
               double max_distance,
               Eigen::Vector3d &match) const {
-        double best = std::numeric_limits<double>::max();
+        // Only neighbours closer than the gate can be accepted, so the gate is the first bound.
+        double best = max_distance * max_distance;
+        bool found = false;
         map.forEachCandidate(p, [&](const Eigen::Vector3d &q, Label) {
             const double d2 = (q - p).squaredNorm();
             if (d2 < best) {
                 best = d2;
                 match = q;
+                found = true;
             }
+            return best;
         });
-        return best < max_distance * max_distance;
+        return found;
     }
 };
 

@@ -24,7 +24,15 @@ namespace detail {
 inline void firstPointPerVoxel(const LabelledCloud &in, double voxel_size, LabelledCloud &out) {
     tsl::robin_map<Voxel, std::size_t, VoxelHash> grid;
     grid.reserve(in.size());
-    for (std::size_t i = 0; i < in.size(); ++i) grid.insert({toVoxel(in.points[i], voxel_size), i});
+    // Scans arrive ring by ring, so neighbours in the input often share a voxel: skipping the
+    // lookup for a repeat leaves the grid (and its iteration order) exactly as without the skip.
+    Voxel last(0, 0, 0);
+    for (std::size_t i = 0; i < in.size(); ++i) {
+        const Voxel voxel = toVoxel(in.points[i], voxel_size);
+        if (i > 0 && voxel == last) continue;
+        grid.insert({voxel, i});
+        last = voxel;
+    }
     out.reserve(out.size() + grid.size());
     for (const auto &[voxel, index] : grid) out.push_back(in.points[index], in.labels[index]);
 }
