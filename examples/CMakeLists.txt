@@ -6,6 +6,3 @@ foreach(source ${SAGE_ICP_EXAMPLE_SOURCES})
   target_link_libraries(${name} PRIVATE sage_icp::sage_icp)
   target_compile_options(${name} PRIVATE ${SAGE_ICP_WARNINGS})
 endforeach()
-# The demo sequence: the real KITTI frames beside the checkout.
-target_compile_definitions(sage_icp_kitti PRIVATE
-  SAGE_ICP_DEMO_SEQUENCE="${PROJECT_SOURCE_DIR}/../shared/data/kitti/sequences/00")

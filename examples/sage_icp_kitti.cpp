@@ -1,7 +1,6 @@
 // sage_icp_kitti SEQUENCE_DIR --output POSES.txt [--config NAME] [--frames N]
 //                [--labels gt|none|DIR] [--max-range M] [--min-range M] [--threads N]
 //                [--no-kitti-correction]
-// sage_icp_kitti --demo [--output POSES.txt] [--config NAME]
 //
 // Runs the odometry pipeline over a KITTI-layout sequence and writes KITTI-format poses in the
 // frame of the sequence's poses.txt (camera 0 through calib.txt's Tr; the LiDAR frame without
@@ -46,7 +45,6 @@ struct Options {
         "usage: sage_icp_kitti SEQUENCE_DIR --output POSES.txt [--config NAME] [--frames N]\n"
         "         [--labels gt|none|DIR] [--max-range M] [--min-range M] [--threads N]\n"
         "         [--no-kitti-correction]\n"
-        "       sage_icp_kitti --demo [--output POSES.txt] [--config NAME]\n"
         "configurations:%s\n",
         error.c_str(), names.c_str());
     std::exit(2);
@@ -64,7 +62,6 @@ double number(const std::string &flag, const std::string &value) {
 
 Options parse(int argc, char **argv) {
     Options o;
-    bool demo = false;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         const auto value = [&]() -> std::string {
@@ -87,8 +84,6 @@ Options parse(int argc, char **argv) {
             o.preset.num_threads = static_cast<int>(number(a, value()));
         else if (a == "--no-kitti-correction")
             o.preset.kitti_vertical_correction = false;
-        else if (a == "--demo")
-            demo = true;
         else if (a == "-h" || a == "--help")
             usage("help");
         else if (!a.empty() && a[0] == '-')
@@ -97,12 +92,6 @@ Options parse(int argc, char **argv) {
             o.sequence = a;
         else
             usage("more than one SEQUENCE_DIR");
-    }
-    if (demo) {
-        if (!o.sequence.empty()) usage("--demo takes no SEQUENCE_DIR");
-        o.sequence = SAGE_ICP_DEMO_SEQUENCE;
-        if (o.output.empty()) o.output = "demo_poses.txt";
-        std::fprintf(stderr, "demo: %s\n", o.sequence.c_str());
     }
     if (o.sequence.empty()) usage("missing SEQUENCE_DIR");
     if (o.output.empty()) usage("missing --output POSES.txt");

@@ -1,0 +1,154 @@
+// sage_icp_sim: writes a labelled LiDAR sequence in the KITTI layout.
+//
+//   sage_icp_sim --preset P --out DIR (--trajectory POSES.txt [--first F] [--frames N] | --length-m
+//   L)
+//                [--seed S] [--columns C] [--distort] [--noise MODEL ...] [--static] [--threads T]
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <map>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include "sage_icp_sim/kitti_writer.hpp"
+#include "sage_icp_sim/labels.hpp"
+#include "sage_icp_sim/noise.hpp"
+#include "sage_icp_sim/simulator.hpp"
+
+namespace sim = sage_icp::sim;
+
+namespace {
+
+const char *kUsage =
+    "usage: sage_icp_sim --preset urban|highway|country --out DIR\n"
+    "                    (--trajectory POSES.txt [--first F] [--frames N] | --length-m L)\n"
+    "                    [--seed S] [--columns C] [--distort] [--static] [--threads T]\n"
+    "                    [--noise MODEL]...\n"
+    "  --trajectory  KITTI ground-truth poses (camera frame) to drive along\n"
+    "  --length-m    generate a drive of L metres instead\n"
+    "  --seed        world and noise seed (default 1)\n"
+    "  --columns     columns per revolution (default 2048)\n"
+    "  --distort     motion-distorted sweeps, with per-point times in point_times/\n"
+    "  --static      no moving traffic (parked and stopped vehicles stay)\n"
+    "  --noise       also write labels_<model>/: uniform:P, confusion[:S], range:P, dropout:P\n";
+
+[[noreturn]] void fail(const std::string &message) {
+    std::cerr << "sage_icp_sim: " << message << "\n" << kUsage;
+    std::exit(2);
+}
+
+long parseInt(const std::string &flag, const std::string &v, long lo) {
+    char *end = nullptr;
+    const long x = std::strtol(v.c_str(), &end, 10);
+    if (v.empty() || *end != 0 || x < lo)
+        fail(flag + " needs an integer >= " + std::to_string(lo) + ", got '" + v + "'");
+    return x;
+}
+
+}  // namespace
+
+int main(int argc, char **argv) {
+    std::optional<sim::Preset> preset;
+    std::string out, trajectory_file;
+    long first = 0, frames = -1, columns = 2048, threads = 0;
+    double length = 0.0;
+    std::uint64_t seed = 1;
+    bool distort = false, static_world = false;
+    std::vector<sim::NoiseModel> noise;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        const auto value = [&]() -> std::string {
+            if (i + 1 >= argc) fail(a + " needs a value");
+            return argv[++i];
+        };
+        try {
+            if (a == "--preset")
+                preset = sim::parsePreset(value());
+            else if (a == "--out")
+                out = value();
+            else if (a == "--trajectory")
+                trajectory_file = value();
+            else if (a == "--first")
+                first = parseInt(a, value(), 0);
+            else if (a == "--frames")
+                frames = parseInt(a, value(), 1);
+            else if (a == "--length-m") {
+                const std::string v = value();
+                char *end = nullptr;
+                length = std::strtod(v.c_str(), &end);
+                if (v.empty() || *end != 0 || !(length >= 1.0))
+                    fail("--length-m needs a length >= 1, got '" + v + "'");
+            } else if (a == "--seed")
+                seed = static_cast<std::uint64_t>(parseInt(a, value(), 0));
+            else if (a == "--columns")
+                columns = parseInt(a, value(), 16);
+            else if (a == "--threads")
+                threads = parseInt(a, value(), 0);
+            else if (a == "--distort")
+                distort = true;
+            else if (a == "--static")
+                static_world = true;
+            else if (a == "--noise")
+                noise.push_back(sim::NoiseModel::parse(value()));
+            else if (a == "--help" || a == "-h") {
+                std::cout << kUsage;
+                return 0;
+            } else
+                fail("unknown argument '" + a + "'");
+        } catch (const std::invalid_argument &e) {
+            fail(e.what());
+        }
+    }
+    if (!preset) fail("--preset is required");
+    if (out.empty()) fail("--out is required");
+    if (trajectory_file.empty() == (length == 0.0))
+        fail("give exactly one of --trajectory and --length-m");
+    if (length > 0.0 && (first != 0 || frames != -1))
+        fail("--first and --frames go with --trajectory");
+
+    try {
+        const auto t0 = std::chrono::steady_clock::now();
+        const sim::Trajectory traj =
+            trajectory_file.empty()
+                ? sim::generateTrajectory(*preset, length, seed)
+                : sim::loadKittiTrajectory(trajectory_file, static_cast<int>(first),
+                                           static_cast<int>(frames));
+        sim::WorldConfig wc;
+        wc.preset = *preset;
+        wc.seed = seed;
+        wc.moving_traffic = !static_world;
+        const sim::World world(wc, traj);
+        sim::SensorConfig sc;
+        sc.columns = static_cast<int>(columns);
+        sc.num_threads = static_cast<int>(threads);
+        const sim::Simulator simulator(world, sc);
+        const auto t1 = std::chrono::steady_clock::now();
+        sim::KittiWriter writer(out, noise, seed);
+        std::size_t points = 0;
+        std::map<std::uint16_t, std::size_t> histogram;
+        for (std::size_t i = 0; i < traj.poses.size(); ++i) {
+            const sim::Scan scan = simulator.scanFrame(traj, i, distort);
+            writer.write(i, traj.first_frame + static_cast<std::int64_t>(i), scan, traj.poses[i]);
+            points += scan.size();
+            for (const std::uint32_t l : scan.labels) ++histogram[sim::label::semantic(l)];
+        }
+        writer.finish();
+        const auto t2 = std::chrono::steady_clock::now();
+        const double build_s = std::chrono::duration<double>(t1 - t0).count();
+        const double sim_s = std::chrono::duration<double>(t2 - t1).count();
+        const std::size_t n = traj.poses.size();
+        std::printf(
+            "frames=%zu points_per_frame=%.0f world_primitives=%zu build_s=%.2f "
+            "frames_per_s=%.2f\n",
+            n, static_cast<double>(points) / n, world.primitives().size(), build_s, n / sim_s);
+        for (const auto &[id, count] : histogram) {
+            std::printf("  %-22s %6.2f %%\n", sim::label::name(id), 100.0 * count / points);
+        }
+    } catch (const std::exception &e) {
+        std::cerr << "sage_icp_sim: " << e.what() << "\n";
+        return 1;
+    }
+    return 0;
+}

@@ -1,0 +1,212 @@
+// Building the road raster: for every node, the nearest point of the centre-line polyline.
+// Nodes are processed in 13 x 13 blocks; a block keeps only the segments that can be nearest to
+// one of its nodes (within the distance to its centre plus its diameter), so the cost stays
+// linear in the length of the path.
+#include "sage_icp_sim/road_field.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace sage_icp::sim {
+
+namespace {
+
+struct Segment {
+    Eigen::Vector2d a, ab;
+    double l2, s0, s1, z0, z1;
+};
+
+struct Nearest {
+    double dist, u, s, z;
+};
+
+Nearest nearestOn(const Segment &g, const Eigen::Vector2d &p) {
+    const Eigen::Vector2d ap = p - g.a;
+    const double lambda = g.l2 > 0.0 ? std::clamp(ap.dot(g.ab) / g.l2, 0.0, 1.0) : 0.0;
+    const Eigen::Vector2d d = ap - lambda * g.ab;
+    const double dist = d.norm();
+    const double cross = g.ab.x() * ap.y() - g.ab.y() * ap.x();
+    return {dist, cross >= 0.0 ? dist : -dist, g.s0 + lambda * (g.s1 - g.s0),
+            g.z0 + lambda * (g.z1 - g.z0)};
+}
+
+// Between two road pieces at different heights (a loop over a hill) the nearest piece's height
+// would jump at the medial axis, a cliff in the terrain. Beyond the verge, the height blends
+// towards the nearest other piece (more than 40 m of path away): half-way at the medial axis,
+// not at all within kFlat of a road or when the other piece is kBlendReach farther.
+constexpr double kFlat = 15.0, kBlendReach = 40.0;
+
+double smoothstep(double x) {
+    x = std::clamp(x, 0.0, 1.0);
+    return x * x * (3.0 - 2.0 * x);
+}
+
+double blendedHeight(const Nearest &n,
+                     const std::vector<const Segment *> &candidates,
+                     const Eigen::Vector2d &p) {
+    if (n.dist <= kFlat) return n.z;
+    Nearest other{std::numeric_limits<double>::infinity(), 0, 0, 0};
+    for (const Segment *g : candidates) {
+        if (std::abs(0.5 * (g->s0 + g->s1) - n.s) < 40.0) continue;
+        const Nearest m = nearestOn(*g, p);
+        if (m.dist < other.dist) other = m;
+    }
+    if (!(other.dist < n.dist + kBlendReach)) return n.z;
+    const double beta = 0.5 * smoothstep((n.dist - kFlat) / std::max(1e-6, other.dist - kFlat)) *
+                        (1.0 - smoothstep((other.dist - n.dist) / kBlendReach));
+    return n.z + beta * (other.z - n.z);
+}
+
+}  // namespace
+
+RoadField::RoadField(const Path &path,
+                     const CrossSection &section,
+                     double band,
+                     double lidar_height)
+    : section_(section) {
+    // Centre line = ego path shifted left by the ego lane's offset.
+    const auto &samples = path.samples();
+    std::vector<Segment> segments;
+    Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+    Eigen::Vector2d hi = -lo;
+    std::vector<Eigen::Vector2d> centre(samples.size());
+    for (std::size_t k = 0; k < samples.size(); ++k) {
+        centre[k] = samples[k].position + section.egoOffset() * samples[k].normal;
+        lo = lo.cwiseMin(centre[k]);
+        hi = hi.cwiseMax(centre[k]);
+    }
+    for (std::size_t k = 0; k + 1 < samples.size(); ++k) {
+        const Eigen::Vector2d ab = centre[k + 1] - centre[k];
+        const double s0 = path.sMin() + static_cast<double>(k);
+        segments.push_back({centre[k], ab, ab.squaredNorm(), s0, s0 + 1.0,
+                            samples[k].z - lidar_height, samples[k + 1].z - lidar_height});
+    }
+    const double tile_size = kTile * kCell;
+    // Tiles on a world-aligned grid: the same place gets the same nodes (and so the same ground)
+    // whichever part of the path the field was built for.
+    origin_ = ((lo.array() - band) / tile_size).floor().matrix() * tile_size;
+    tiles_x_ = static_cast<int>(std::ceil((hi.x() + band - origin_.x()) / tile_size));
+    tiles_y_ = static_cast<int>(std::ceil((hi.y() + band - origin_.y()) / tile_size));
+    tile_index_.assign(static_cast<std::size_t>(tiles_x_) * static_cast<std::size_t>(tiles_y_), -1);
+
+    // Tiles whose square comes within `band` of a centre-line sample.
+    std::vector<int> covered;
+    for (const Eigen::Vector2d &c : centre) {
+        const int x0 = static_cast<int>(std::floor((c.x() - band - origin_.x()) / tile_size));
+        const int x1 = static_cast<int>(std::floor((c.x() + band - origin_.x()) / tile_size));
+        const int y0 = static_cast<int>(std::floor((c.y() - band - origin_.y()) / tile_size));
+        const int y1 = static_cast<int>(std::floor((c.y() + band - origin_.y()) / tile_size));
+        for (int tx = std::max(0, x0); tx <= std::min(tiles_x_ - 1, x1); ++tx) {
+            for (int ty = std::max(0, y0); ty <= std::min(tiles_y_ - 1, y1); ++ty) {
+                int &idx = tile_index_[static_cast<std::size_t>(ty) * tiles_x_ + tx];
+                if (idx < 0) {
+                    idx = static_cast<int>(covered.size());
+                    covered.push_back(ty * tiles_x_ + tx);
+                }
+            }
+        }
+    }
+    constexpr int kNodes = kTile + 1;
+    nodes_.resize(covered.size() * kNodes * kNodes);
+    constexpr int kBlock = 13;  // 65 = 5 x 13 nodes
+    const double half_diag = std::sqrt(2.0) * 0.5 * (kBlock - 1) * kCell;
+    std::vector<const Segment *> candidates, reach;
+    for (std::size_t t = 0; t < covered.size(); ++t) {
+        const int tx = covered[t] % tiles_x_, ty = covered[t] / tiles_x_;
+        const Eigen::Vector2d tile_origin = origin_ + tile_size * Eigen::Vector2d(tx, ty);
+        for (int bx = 0; bx < kNodes; bx += kBlock) {
+            for (int by = 0; by < kNodes; by += kBlock) {
+                const Eigen::Vector2d centre_p =
+                    tile_origin +
+                    kCell * Eigen::Vector2d(bx + 0.5 * (kBlock - 1), by + 0.5 * (kBlock - 1));
+                double best = std::numeric_limits<double>::infinity();
+                for (const Segment &g : segments)
+                    best = std::min(best, nearestOn(g, centre_p).dist);
+                // Those that can be nearest to a node of the block, and those within blending
+                // reach.
+                candidates.clear();
+                reach.clear();
+                for (const Segment &g : segments) {
+                    const double d = nearestOn(g, centre_p).dist;
+                    if (d <= best + 2.0 * half_diag) candidates.push_back(&g);
+                    if (d <= best + 2.0 * half_diag + kBlendReach) reach.push_back(&g);
+                }
+                for (int i = bx; i < bx + kBlock; ++i) {
+                    for (int j = by; j < by + kBlock; ++j) {
+                        const Eigen::Vector2d p = tile_origin + kCell * Eigen::Vector2d(i, j);
+                        Nearest n{std::numeric_limits<double>::infinity(), 0, 0, 0};
+                        for (const Segment *g : candidates) {
+                            const Nearest m = nearestOn(*g, p);
+                            if (m.dist < n.dist) n = m;
+                        }
+                        const double z = blendedHeight(n, reach, p) +
+                                         section.terrainOffset(std::abs(n.u), n.s, p.x(), p.y());
+                        nodes_[(t * kNodes + static_cast<std::size_t>(j)) * kNodes +
+                               static_cast<std::size_t>(i)] = {static_cast<float>(n.u),
+                                                               static_cast<float>(n.s),
+                                                               static_cast<float>(z)};
+                    }
+                }
+            }
+        }
+    }
+}
+
+bool RoadField::interpolate(double x, double y, double &u, double &s, double &z) const {
+    const double fx = (x - origin_.x()) / kCell, fy = (y - origin_.y()) / kCell;
+    if (!(fx >= 0.0) || !(fy >= 0.0)) return false;
+    const auto cx = static_cast<long>(fx), cy = static_cast<long>(fy);
+    const long tx = cx / kTile, ty = cy / kTile;
+    if (tx >= tiles_x_ || ty >= tiles_y_) return false;
+    const int t = tile_index_[static_cast<std::size_t>(ty * tiles_x_ + tx)];
+    if (t < 0) return false;
+    constexpr int kNodes = kTile + 1;
+    const long i = cx - tx * kTile, j = cy - ty * kTile;
+    const double a = fx - static_cast<double>(cx), b = fy - static_cast<double>(cy);
+    const Node *row0 =
+        &nodes_[(static_cast<std::size_t>(t) * kNodes + static_cast<std::size_t>(j)) * kNodes +
+                static_cast<std::size_t>(i)];
+    const Node *row1 = row0 + kNodes;
+    const Node &n00 = row0[0], &n10 = row0[1], &n01 = row1[0], &n11 = row1[1];
+    const double w00 = (1 - a) * (1 - b), w10 = a * (1 - b), w01 = (1 - a) * b, w11 = a * b;
+    // u is signed: across a medial axis (two roads equidistant) it flips sign, and interpolating
+    // it would invent a road in between. There, interpolate |u| (continuous) instead.
+    const bool mixed = (n00[0] < 0) != (n11[0] < 0) || (n10[0] < 0) != (n01[0] < 0) ||
+                       (n00[0] < 0) != (n10[0] < 0);
+    const float min_abs = std::min(std::min(std::abs(n00[0]), std::abs(n10[0])),
+                                   std::min(std::abs(n01[0]), std::abs(n11[0])));
+    if (mixed && min_abs > 1.5f) {
+        u = w00 * std::abs(n00[0]) + w10 * std::abs(n10[0]) + w01 * std::abs(n01[0]) +
+            w11 * std::abs(n11[0]);
+    } else {
+        u = w00 * n00[0] + w10 * n10[0] + w01 * n01[0] + w11 * n11[0];
+    }
+    // s jumps across a medial axis too; take the nearest node's there.
+    const float smin = std::min(std::min(n00[1], n10[1]), std::min(n01[1], n11[1]));
+    const float smax = std::max(std::max(n00[1], n10[1]), std::max(n01[1], n11[1]));
+    if (smax - smin > 4.0f) {
+        const Node &n = a < 0.5 ? (b < 0.5 ? n00 : n01) : (b < 0.5 ? n10 : n11);
+        s = n[1];
+    } else {
+        s = w00 * n00[1] + w10 * n10[1] + w01 * n01[1] + w11 * n11[1];
+    }
+    z = w00 * n00[2] + w10 * n10[2] + w01 * n01[2] + w11 * n11[2];
+    return true;
+}
+
+bool RoadField::query(double x, double y, GroundQuery &out) const {
+    double z;
+    if (!interpolate(x, y, out.u, out.s, z)) return false;
+    out.surface = section_.surface(std::abs(out.u), out.s);
+    out.z = z + out.surface.dz;
+    return true;
+}
+
+double RoadField::height(double x, double y) const {
+    double u, s, z;
+    if (!interpolate(x, y, u, s, z)) return std::numeric_limits<double>::quiet_NaN();
+    return z + section_.step(std::abs(u), s);
+}
+
+}  // namespace sage_icp::sim

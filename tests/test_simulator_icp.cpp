@@ -1,0 +1,110 @@
+// Scans and poses are consistent: the core's point-to-point ICP recovers the ground-truth motion
+// between consecutive frames, and distorted sweeps follow exactly the motion model that the core's
+// deskewing inverts.
+#ifdef SAGE_ICP_HAVE_SIMULATOR
+
+#include <catch2/catch.hpp>
+
+#include "sage_icp/kiss_icp.hpp"
+#include "sage_icp/se3.hpp"
+#include "sage_icp_sim/labels.hpp"
+#include "sage_icp_sim/simulator.hpp"
+
+namespace sim = sage_icp::sim;
+using namespace sim::label;
+
+TEST_CASE("point-to-point ICP recovers the ground-truth motion of a static world to 2 cm",
+          "[simulator][icp]") {
+    // Ground points are left out: LiDAR rings on a flat road sit at the same ranges in every
+    // frame, and point-to-point ICP matching ring to ring is pulled towards zero motion by a few
+    // centimetres (a property of ICP, not of the data; real scans show it too). Everything else
+    // (facades, trees, poles, parked cars) pins the motion down.
+    const sim::Trajectory traj = sim::generateTrajectory(sim::Preset::kUrban, 60.0, 1);
+    sim::WorldConfig config;
+    config.preset = sim::Preset::kUrban;
+    config.seed = 1;
+    config.moving_traffic = false;
+    const sim::World world(config, traj);
+    const sim::Simulator simulator(world, sim::SensorConfig{});  // 64 x 2048
+    sage_icp::KissICP<sim::Point>::Config icp_config;
+    icp_config.pipeline.voxel_size = 0.3;
+    sage_icp::KissICP<sim::Point> icp(icp_config);
+    Eigen::Isometry3d previous = Eigen::Isometry3d::Identity();
+    for (std::size_t i = 0; i < 8; ++i) {
+        const sim::Scan scan = simulator.scanFrame(traj, i);
+        std::vector<sim::Point> structure;
+        for (std::size_t k = 0; k < scan.size(); ++k) {
+            const std::uint16_t l = semantic(scan.labels[k]);
+            if (l != kRoad && l != kParking && l != kSidewalk && l != kOtherGround &&
+                l != kLaneMarking && l != kTerrain) {
+                structure.push_back(scan.points[k]);
+            }
+        }
+        REQUIRE(structure.size() > 10000);
+        const auto result = icp.registerFrame(structure.data(), structure.size());
+        if (i > 0) {
+            const Eigen::Isometry3d truth = traj.poses[i - 1].inverse() * traj.poses[i];
+            const Eigen::Isometry3d error = truth.inverse() * (previous.inverse() * result.pose);
+            INFO("frame " << i << ": moved " << truth.translation().norm() << " m, error "
+                          << error.translation().transpose() << " m");
+            CHECK(truth.translation().norm() > 0.5);
+            CHECK(error.translation().norm() < 0.02);
+            CHECK(sage_icp::rotationAngle(error) < 0.1 * M_PI / 180.0);
+        }
+        previous = result.pose;
+    }
+}
+
+TEST_CASE("distorted sweeps follow the constant-velocity model the core deskews with",
+          "[simulator][icp]") {
+    // Country roads turn and pitch: a distorted point p at time t, deskewed as the core does,
+    // exp((t - 1) log(T_prev^-1 T)) p, must land on the world's ground exactly (no range noise);
+    // left distorted, it misses by centimetres.
+    const sim::Trajectory traj = sim::generateTrajectory(sim::Preset::kCountry, 400.0, 8);
+    sim::WorldConfig config;
+    config.preset = sim::Preset::kCountry;
+    config.seed = 8;
+    config.moving_traffic = false;
+    const sim::World world(config, traj);
+    sim::SensorConfig sensor;
+    sensor.columns = 1024;
+    sensor.range_noise = 0.0;
+    const sim::Simulator simulator(world, sensor);
+    // The frame turning fastest.
+    std::size_t i = 1;
+    double fastest = 0.0;
+    for (std::size_t k = 1; k < traj.poses.size(); ++k) {
+        const double turn = sage_icp::rotationAngle(traj.poses[k - 1].inverse() * traj.poses[k]);
+        if (turn > fastest) {
+            fastest = turn;
+            i = k;
+        }
+    }
+    const sim::Scan scan = simulator.scanFrame(traj, i, true);
+    REQUIRE(scan.times.size() == scan.size());
+    const sage_icp::Vector6d xi = sage_icp::se3Log(traj.poses[i - 1].inverse() * traj.poses[i]);
+    double worst_deskewed = 0.0, worst_raw = 0.0;
+    std::size_t ground = 0, bad_times = 0;
+    for (std::size_t k = 0; k < scan.size(); ++k) {
+        const std::uint16_t l = semantic(scan.labels[k]);
+        if (l != kRoad && l != kLaneMarking && l != kTerrain && l != kOtherGround) continue;
+        const Eigen::Vector3d p(scan.points[k].x, scan.points[k].y, scan.points[k].z);
+        const double t = scan.times[k];
+        bad_times += !(t >= 0.0 && t <= 1.0);
+        const Eigen::Vector3d deskewed = traj.poses[i] * (sage_icp::se3Exp((t - 1.0) * xi) * p);
+        const Eigen::Vector3d raw = traj.poses[i] * p;
+        sim::GroundQuery q;
+        if (p.norm() > 40.0 || !world.ground(deskewed.x(), deskewed.y(), q)) continue;
+        ++ground;
+        worst_deskewed = std::max(worst_deskewed, std::abs(deskewed.z() - q.z));
+        if (world.ground(raw.x(), raw.y(), q))
+            worst_raw = std::max(worst_raw, std::abs(raw.z() - q.z));
+    }
+    INFO("turn " << fastest * 180.0 / M_PI << " deg per frame, " << ground << " ground points");
+    CHECK(bad_times == 0);
+    CHECK(ground > 10000);
+    CHECK(worst_deskewed < 0.005);  // float storage and the curb-free ground's interpolation
+    CHECK(worst_raw > 0.02);
+}
+
+#endif  // SAGE_ICP_HAVE_SIMULATOR
