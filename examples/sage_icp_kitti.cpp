@@ -1,5 +1,6 @@
 // sage_icp_kitti SEQUENCE_DIR --output POSES.txt [--config NAME] [--frames N]
-//                [--labels gt|none|DIR] [--max-range M] [--min-range M] [--threads N]
+//                [--labels gt|none|DIR|onnx:MODEL_DIR] [--max-range M] [--min-range M] [--threads
+//                N]
 //                [--no-kitti-correction]
 //
 // Runs the odometry pipeline over a KITTI-layout sequence and writes KITTI-format poses in the
@@ -15,6 +16,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <numeric>
 #include <stdexcept>
 #include <string>
@@ -24,6 +26,10 @@
 #include "sage_icp/io/kitti.hpp"
 #include "sage_icp/io/kitti_sequence.hpp"
 #include "sage_icp/presets.hpp"
+#include "sage_icp/segmenter.hpp"
+#ifdef SAGE_ICP_HAVE_ONNX_SEGMENTER
+#include "sage_icp_onnx/onnx_segmenter.hpp"
+#endif
 
 namespace {
 
@@ -43,7 +49,8 @@ struct Options {
         stderr,
         "sage_icp_kitti: %s\n"
         "usage: sage_icp_kitti SEQUENCE_DIR --output POSES.txt [--config NAME] [--frames N]\n"
-        "         [--labels gt|none|DIR] [--max-range M] [--min-range M] [--threads N]\n"
+        "         [--labels gt|none|DIR|onnx:MODEL_DIR] [--max-range M] [--min-range M] [--threads "
+        "N]\n"
         "         [--no-kitti-correction]\n"
         "configurations:%s\n",
         error.c_str(), names.c_str());
@@ -128,14 +135,35 @@ int main(int argc, char **argv) {
         const std::string label_dir = labels == "gt" ? "labels" : labels;
 
         std::vector<Eigen::Isometry3d> poses;
-        std::vector<double> ms;
+        std::vector<double> ms, segmentation_ms;
+        const auto ms_since = [](std::chrono::steady_clock::time_point t0) {
+            return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                .count();
+        };
+        std::unique_ptr<sage_icp::Segmenter> segmenter;
+        if (labels.rfind("onnx:", 0) == 0) {
+#ifdef SAGE_ICP_HAVE_ONNX_SEGMENTER
+            segmenter = sage_icp::onnx::loadOnnxSegmenter(labels.substr(5));
+#else
+            throw std::invalid_argument(
+                "--labels onnx:DIR needs the OpenCV segmenter example (not built)");
+#endif
+        }
         sage_icp::StageTimes stages;
         sage_icp::visitConfiguration<sage_icp::io::KittiPoint>(
             opt.config, opt.preset, [&](auto &pipeline) {
                 for (std::size_t i = 0; i < n; ++i) {
                     const auto scan = seq.scan(i);
                     std::vector<std::uint32_t> frame_labels;
-                    if (labels != "none") frame_labels = seq.labels(i, label_dir);
+                    if (segmenter) {
+                        const auto s0 = std::chrono::steady_clock::now();
+                        std::vector<sage_icp::SegmenterPoint> points;
+                        sage_icp::toSegmenterPoints(scan.data(), scan.size(), points);
+                        segmenter->segment(points.data(), points.size(), frame_labels);
+                        segmentation_ms.push_back(ms_since(s0));
+                    } else if (labels != "none") {
+                        frame_labels = seq.labels(i, label_dir);
+                    }
                     const auto t0 = std::chrono::steady_clock::now();
                     const sage_icp::FrameResult r =
                         labels == "none" ? pipeline.registerFrame(scan)
@@ -180,6 +208,12 @@ int main(int argc, char **argv) {
             }
             std::printf("final_position_error_m=%.4f\n",
                         sage_icp::eval::finalPositionError(gt, result));
+        }
+        if (!segmentation_ms.empty()) {
+            std::printf("segmentation_ms mean=%.3f median=%.3f (%s)\n",
+                        std::accumulate(segmentation_ms.begin(), segmentation_ms.end(), 0.0) /
+                            static_cast<double>(segmentation_ms.size()),
+                        percentile(segmentation_ms, 0.5), segmenter->name().c_str());
         }
         std::printf("frames=%zu mean_ms=%.3f median_ms=%.3f p95_ms=%.3f\n", ms.size(),
                     std::accumulate(ms.begin(), ms.end(), 0.0) / static_cast<double>(ms.size()),

@@ -1,5 +1,10 @@
 // SageICP: the registration pipeline as a composition of four policies. With the plain policies it
-// is KISS-ICP; each semantic policy can be swapped in alone (see kiss_icp.hpp and presets).
+// is KISS-ICP; each semantic policy can be swapped in alone (see kiss_icp.hpp and presets). The
+// default composition, SageICP<PointT>, is the full SAGE-ICP with Table I's KITTI odometry values.
+//
+// Per frame: preprocess (labels via the LabelPolicy) -> RDI (dynamic_instance_removal.hpp; only
+// when Config::dynamic_removal.enabled and the LabelPolicy uses labels) -> downsample (0.5 and
+// 1.5 scale) -> register -> map update.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -11,9 +16,14 @@
 
 #include "sage_icp/adaptive_threshold.hpp"
 #include "sage_icp/detail/parallel.hpp"
+#include "sage_icp/dynamic_instance_removal.hpp"
 #include "sage_icp/labelled_cloud.hpp"
+#include "sage_icp/policies/adaptive_voxel_map.hpp"
+#include "sage_icp/policies/class_wise_voxel_downsample.hpp"
 #include "sage_icp/policies/ignore_labels.hpp"
 #include "sage_icp/policies/nearest_neighbor.hpp"
+#include "sage_icp/policies/semantic_kitti_labels.hpp"
+#include "sage_icp/policies/semantic_nearest_neighbor.hpp"
 #include "sage_icp/policies/uniform_voxel_downsample.hpp"
 #include "sage_icp/policies/voxel_hash_map.hpp"
 #include "sage_icp/preprocessing.hpp"
@@ -35,25 +45,20 @@ struct PipelineSetting {
 };
 
 enum class FrameStatus {
-    kOk,             ///< registered to the map
-    kFirstFrame,     ///< the map was empty: the pose is the prediction (identity at start)
-    kNoValidPoints,  ///< nothing survived preprocessing: the pose is the prediction, map unchanged
-    kNotConverged,   ///< the iteration limit was reached; the pose is the last iterate
-    kNoCorrespondences  ///< no source point found a map point within the threshold: the prediction
+    kOk,              ///< registered to the map
+    kFirstFrame,      ///< the map was empty: the pose is the prediction (identity at start)
+    kNoValidPoints,   ///< nothing survived preprocessing: the pose is the prediction, map unchanged
+    kNotConverged,    ///< the iteration limit was reached; the pose is the last iterate
+    kNoCorrespondences///< no source point found a map point within the threshold: the prediction
 };
 
 inline const char *toString(FrameStatus s) {
     switch (s) {
-        case FrameStatus::kOk:
-            return "ok";
-        case FrameStatus::kFirstFrame:
-            return "first_frame";
-        case FrameStatus::kNoValidPoints:
-            return "no_valid_points";
-        case FrameStatus::kNotConverged:
-            return "not_converged";
-        case FrameStatus::kNoCorrespondences:
-            return "no_correspondences";
+        case FrameStatus::kOk: return "ok";
+        case FrameStatus::kFirstFrame: return "first_frame";
+        case FrameStatus::kNoValidPoints: return "no_valid_points";
+        case FrameStatus::kNotConverged: return "not_converged";
+        case FrameStatus::kNoCorrespondences: return "no_correspondences";
     }
     return "unknown";
 }
@@ -65,15 +70,17 @@ struct StageTimes {
     double downsample = 0.0;
     double registration = 0.0;  ///< association + optimisation
     double map_update = 0.0;
-    double total() const {
-        return preprocess + dynamic_removal + downsample + registration + map_update;
-    }
+    double total() const { return preprocess + dynamic_removal + downsample + registration + map_update; }
 };
 
 struct FrameResult {
     Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  ///< sensor pose in the first frame
     FrameStatus status = FrameStatus::kOk;
     PreprocessStats preprocess;
+    /// RDI's decisions, when it ran (`times.dynamic_removal` > 0 or `dynamic.removed` non-empty).
+    /// `dynamic.removed` has one flag per point that preprocessing kept (`preprocess.kept` of them,
+    /// in input order); when preprocessing dropped nothing it indexes the input scan directly.
+    DynamicRemovalResult dynamic;
     std::size_t num_frame_points = 0;   ///< after 0.5 v downsampling (what enters the map)
     std::size_t num_source_points = 0;  ///< after 1.5 v downsampling (what is registered)
     RegistrationResult registration;
@@ -82,14 +89,16 @@ struct FrameResult {
 };
 
 template <class PointT,
-          class LabelPolicy = IgnoreLabels,
-          class DownsamplePolicy = UniformVoxelDownsample,
-          class AssociationPolicy = NearestNeighbor,
-          class MapPolicy = VoxelHashMap>
+          class LabelPolicy = SemanticKittiLabels,
+          class DownsamplePolicy = ClassWiseVoxelDownsample,
+          class AssociationPolicy = SemanticNearestNeighbor,
+          class MapPolicy = AdaptiveVoxelMap>
 class SageICP {
-  public:
+public:
     struct Config {
         PipelineSetting pipeline;
+        /// RDI; on by default exactly when the LabelPolicy uses labels (off for KISS-ICP).
+        DynamicRemovalSetting dynamic_removal = defaultDynamicRemoval();
         typename LabelPolicy::Setting labels;
         typename DownsamplePolicy::Setting downsample;
         typename AssociationPolicy::Setting association;
@@ -117,10 +126,17 @@ class SageICP {
         };
         FrameResult result;
         const auto t0 = Clock::now();
-        const LabelledCloud cloud =
-            preprocess(points, n, labels, times, last_delta_, config_.pipeline.preprocess, labels_,
-                       result.preprocess);
+        LabelledCloud cloud = preprocess(points, n, labels, times, last_delta_,
+                                         config_.pipeline.preprocess, labels_, result.preprocess);
         const auto t1 = Clock::now();
+        if (runsDynamicRemoval()) {
+            result.dynamic =
+                detectDynamicInstances(cloud, labels_, config_.dynamic_removal, threads_);
+            if (result.dynamic.removed_points > 0) {
+                cloud = withoutRemoved(cloud, result.dynamic.removed);
+            }
+        }
+        const auto t1b = Clock::now();
         const double v = config_.pipeline.voxelSize();
         const LabelledCloud frame = downsample_.apply(cloud, 0.5, v, labels_);
         const LabelledCloud source = downsample_.apply(frame, 1.5, v, labels_);
@@ -132,11 +148,9 @@ class SageICP {
         const Eigen::Isometry3d prediction = last_pose_ * last_delta_;
         result.sigma = threshold_.sigma();
         const double kappa = config_.pipeline.registration.kernel == KernelScale::kSigma
-                                 ? result.sigma
-                                 : result.sigma / 3.0;
-        result.registration =
-            alignPointsToMap(source, map_, association_, prediction, 3.0 * result.sigma, kappa,
-                             config_.pipeline.registration, threads_);
+                                 ? result.sigma : result.sigma / 3.0;
+        result.registration = alignPointsToMap(source, map_, association_, prediction, 3.0 * result.sigma,
+                                               kappa, config_.pipeline.registration, threads_);
         const Eigen::Isometry3d pose = result.registration.pose;
         const auto t3 = Clock::now();
         result.status = statusOf(result, source);
@@ -149,7 +163,7 @@ class SageICP {
         last_pose_ = pose;
         const auto t4 = Clock::now();
         result.pose = pose;
-        result.times = {ms(t0, t1), 0.0, ms(t1, t2), ms(t2, t3), ms(t3, t4)};
+        result.times = {ms(t0, t1), ms(t1, t1b), ms(t1b, t2), ms(t2, t3), ms(t3, t4)};
         return result;
     }
 
@@ -174,8 +188,17 @@ class SageICP {
     const MapPolicy &map() const { return map_; }
     const Config &config() const { return config_; }
     double sigma() const { return threshold_.sigma(); }
+    bool runsDynamicRemoval() const {
+        return LabelPolicy::uses_labels && config_.dynamic_removal.enabled;
+    }
 
-  private:
+private:
+    static DynamicRemovalSetting defaultDynamicRemoval() {
+        DynamicRemovalSetting s;
+        s.enabled = LabelPolicy::uses_labels;
+        return s;
+    }
+
     static Config validated(const Config &c) {
         const auto &p = c.pipeline;
         if (!(p.preprocess.max_range > 0.0) || !(p.preprocess.min_range >= 0.0) ||
@@ -189,6 +212,7 @@ class SageICP {
         if (p.registration.max_iterations < 1) {
             throw std::invalid_argument("SageICP: max_iterations must be >= 1");
         }
+        if (c.dynamic_removal.enabled) c.dynamic_removal.validate();
         return c;
     }
 

@@ -1,0 +1,140 @@
+// The static-point neighbourhood queries of RDI (dynamic_instance_removal.hpp): a nanoflann k-d
+// tree over the static points that lie near some vehicle point, and the two counting rules.
+// Only static points in the 27 cells (edge = the search radius) around a vehicle point's cell can
+// be within the radius of it, so the tree holds just those: typically a few percent of the scan.
+#pragma once
+
+#include <tsl/robin_set.h>
+
+#include <nanoflann.hpp>
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+#include <vector>
+
+#include "sage_icp/labelled_cloud.hpp"
+#include "sage_icp/voxel.hpp"
+
+namespace sage_icp::detail {
+
+class StaticNeighbourhood {
+  public:
+    /// Static points: non-zero labels that are not dynamic. `max_radius` bounds every later query.
+    template <class Labels>
+    StaticNeighbourhood(const LabelledCloud &cloud,
+                        const Labels &labels,
+                        const std::vector<Eigen::Vector3d> &vehicle_points,
+                        double max_radius)
+        : max_radius_(max_radius), adaptor_{points_} {
+        tsl::robin_set<Voxel, VoxelHash> vehicle_cells, near_cells;
+        for (const auto &p : vehicle_points) vehicle_cells.insert(toVoxel(p, max_radius));
+        for (const Voxel &c : vehicle_cells) {
+            for (int dx = -1; dx <= 1; ++dx) {
+                for (int dy = -1; dy <= 1; ++dy) {
+                    for (int dz = -1; dz <= 1; ++dz) near_cells.insert(c + Voxel(dx, dy, dz));
+                }
+            }
+        }
+        for (std::size_t i = 0; i < cloud.size(); ++i) {
+            const Label l = cloud.labels[i];
+            if (l == 0 || labels.isDynamic(l)) continue;
+            if (near_cells.count(toVoxel(cloud.points[i], max_radius)) == 0) continue;
+            points_.push_back(cloud.points[i]);
+            landmark_.push_back(labels.isLandmark(l) ? 1 : 0);
+        }
+        tree_ = std::make_unique<Tree>(3, adaptor_, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+    }
+
+    std::size_t size() const { return points_.size(); }
+
+    /// |P_r| and |P_ic|: distinct static (landmark) points within `radius` of any query point.
+    void countUnique(const std::vector<Eigen::Vector3d> &queries,
+                     double radius,
+                     std::size_t &num_static,
+                     std::size_t &num_landmark) const {
+        check(radius);
+        std::vector<std::uint8_t> seen(points_.size(), 0);
+        UniqueHits hits{radius * radius, seen, landmark_};
+        for (const auto &q : queries)
+            tree_->findNeighbors(hits, q.data(), nanoflann::SearchParams());
+        num_static = hits.total;
+        num_landmark = hits.landmarks;
+    }
+
+    /// Static and landmark points within `radius` of each query, summed over the queries.
+    void countWithMultiplicity(const std::vector<Eigen::Vector3d> &queries,
+                               double radius,
+                               std::size_t &num_static,
+                               std::size_t &num_landmark) const {
+        check(radius);
+        AllHits hits{radius * radius, landmark_};
+        for (const auto &q : queries)
+            tree_->findNeighbors(hits, q.data(), nanoflann::SearchParams());
+        num_static = hits.total;
+        num_landmark = hits.landmarks;
+    }
+
+  private:
+    struct Adaptor {
+        const std::vector<Eigen::Vector3d> &points;
+        std::size_t kdtree_get_point_count() const { return points.size(); }
+        double kdtree_get_pt(std::uint32_t i, std::size_t d) const { return points[i][d]; }
+        template <class BBox>
+        bool kdtree_get_bbox(BBox &) const {
+            return false;
+        }
+    };
+    using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Adaptor>,
+                                                     Adaptor,
+                                                     3,
+                                                     std::uint32_t>;
+
+    // nanoflann result sets (radius search with a callback): distances are squared.
+    struct UniqueHits {
+        double radius2;
+        std::vector<std::uint8_t> &seen;
+        const std::vector<std::uint8_t> &landmark;
+        std::size_t total = 0, landmarks = 0;
+        bool addPoint(double d2, std::uint32_t i) {
+            if (d2 < radius2 && !seen[i]) {
+                seen[i] = 1;
+                ++total;
+                landmarks += landmark[i];
+            }
+            return true;
+        }
+        double worstDist() const { return radius2; }
+        bool full() const { return true; }
+    };
+    struct AllHits {
+        double radius2;
+        const std::vector<std::uint8_t> &landmark;
+        std::size_t total = 0, landmarks = 0;
+        bool addPoint(double d2, std::uint32_t i) {
+            if (d2 < radius2) {
+                ++total;
+                landmarks += landmark[i];
+            }
+            return true;
+        }
+        double worstDist() const { return radius2; }
+        bool full() const { return true; }
+    };
+
+    void check(double radius) const {
+        if (radius > max_radius_) {
+            throw std::invalid_argument(
+                "dynamic_removal_search.hpp: query radius exceeds the neighbourhood's radius");
+        }
+    }
+
+    double max_radius_;
+    std::vector<Eigen::Vector3d> points_;
+    std::vector<std::uint8_t> landmark_;
+    Adaptor adaptor_;
+    std::unique_ptr<Tree> tree_;
+};
+
+}  // namespace sage_icp::detail

@@ -1,0 +1,125 @@
+// Euclidean clustering (PCL's EuclideanClusterExtraction, which SAGE-ICP's RDI uses): the connected
+// components of the graph that links every two points closer than `tolerance`. Computed exactly on
+// a grid instead of by repeated radius searches:
+//  - cells have edge s = tolerance / sqrt(3), so their diagonal is `tolerance` and any two points
+//  of
+//    one cell are closer than it: each cell is connected by itself;
+//  - two cells are joined when some pair of their points is closer than `tolerance`; only cells
+//    whose gap can be below it are tried (offsets within [-2, 2]^3), and a pair of cells already in
+//    one component is skipped, so dense clusters cost little.
+// Cluster ids are assigned in order of each cluster's first point, so the result depends only on
+// the input (not on hashing or threads).
+#pragma once
+
+#include <tsl/robin_map.h>
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <numeric>
+#include <vector>
+
+#include "sage_icp/voxel.hpp"
+
+namespace sage_icp::detail {
+
+class UnionFind {
+  public:
+    explicit UnionFind(std::size_t n) : parent_(n) {
+        std::iota(parent_.begin(), parent_.end(), 0u);
+    }
+    std::uint32_t find(std::uint32_t x) {
+        while (parent_[x] != x) x = parent_[x] = parent_[parent_[x]];  // path halving
+        return x;
+    }
+    void unite(std::uint32_t a, std::uint32_t b) {
+        a = find(a);
+        b = find(b);
+        if (a != b) parent_[std::max(a, b)] = std::min(a, b);
+    }
+
+  private:
+    std::vector<std::uint32_t> parent_;
+};
+
+struct Clusters {
+    std::vector<std::uint32_t> id;  ///< cluster of each point, in [0, count)
+    std::vector<std::size_t> size;  ///< points per cluster
+    std::size_t count() const { return size.size(); }
+};
+
+inline Clusters euclideanClusters(const std::vector<Eigen::Vector3d> &points, double tolerance) {
+    Clusters out;
+    const std::size_t n = points.size();
+    out.id.resize(n);
+    if (n == 0) return out;
+    const double s = tolerance / std::sqrt(3.0);
+    const double tol2 = tolerance * tolerance;
+
+    // Cells in order of first appearance; points grouped by cell (counting sort, stable).
+    tsl::robin_map<Voxel, std::uint32_t, VoxelHash> cell_of_key;
+    std::vector<Voxel> keys;
+    std::vector<std::uint32_t> cell(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        const Voxel key = toVoxel(points[i], s);
+        const auto [it, inserted] =
+            cell_of_key.insert({key, static_cast<std::uint32_t>(keys.size())});
+        if (inserted) keys.push_back(key);
+        cell[i] = it->second;
+    }
+    const std::size_t num_cells = keys.size();
+    std::vector<std::uint32_t> start(num_cells + 1, 0), members(n);
+    for (std::size_t i = 0; i < n; ++i) ++start[cell[i] + 1];
+    std::partial_sum(start.begin(), start.end(), start.begin());
+    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) members[fill[cell[i]]++] = static_cast<std::uint32_t>(i);
+
+    // Neighbour offsets (each unordered pair once) whose closest approach can be below tolerance.
+    std::vector<Voxel> offsets;
+    for (int dx = -2; dx <= 2; ++dx) {
+        for (int dy = -2; dy <= 2; ++dy) {
+            for (int dz = -2; dz <= 2; ++dz) {
+                const Voxel o(dx, dy, dz);
+                if (!(dx > 0 || (dx == 0 && (dy > 0 || (dy == 0 && dz > 0))))) continue;
+                const Eigen::Array3d gap = (o.cast<double>().array().abs() - 1.0).max(0.0) * s;
+                if (gap.square().sum() < tol2) offsets.push_back(o);
+            }
+        }
+    }
+
+    UnionFind sets(num_cells);
+    for (std::uint32_t c = 0; c < num_cells; ++c) {
+        for (const Voxel &o : offsets) {
+            const auto it = cell_of_key.find(keys[c] + o);
+            if (it == cell_of_key.end()) continue;
+            const std::uint32_t d = it->second;
+            if (sets.find(c) == sets.find(d)) continue;
+            bool linked = false;
+            for (std::uint32_t a = start[c]; a < start[c + 1] && !linked; ++a) {
+                for (std::uint32_t b = start[d]; b < start[d + 1]; ++b) {
+                    if ((points[members[a]] - points[members[b]]).squaredNorm() < tol2) {
+                        linked = true;
+                        break;
+                    }
+                }
+            }
+            if (linked) sets.unite(c, d);
+        }
+    }
+
+    // Number the components in order of their first point.
+    std::vector<std::int64_t> cluster_of_root(num_cells, -1);
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::uint32_t root = sets.find(cell[i]);
+        if (cluster_of_root[root] < 0) {
+            cluster_of_root[root] = static_cast<std::int64_t>(out.size.size());
+            out.size.push_back(0);
+        }
+        out.id[i] = static_cast<std::uint32_t>(cluster_of_root[root]);
+        ++out.size[out.id[i]];
+    }
+    return out;
+}
+
+}  // namespace sage_icp::detail

@@ -1,0 +1,186 @@
+// RDI, SAGE-ICP's removal of dynamic instances (paper Sec. III-B), run before downsampling and
+// registration. Parked vehicles stand where the label set's "landmark" classes are (SemanticKITTI:
+// parking, sidewalk); a vehicle surrounded by other static classes (road, ...) may move.
+//  1. Split the labelled points into dynamic-capable C_d (LabelPolicy::isDynamic, the vehicles) and
+//     static C_s (every other NON-ZERO label). Unlabeled points carry no evidence and are in
+//     neither.
+//  2. Euclidean-cluster C_d into instances (tolerance 0.5 m, at least 5 points; see
+//     detail/euclidean_clustering.hpp). Smaller clusters are removed by default, as in the
+//     reference code: a few vehicle points cannot be verified as parked.
+//  3. Build a nanoflann k-d tree over the static points near any vehicle point (points farther than
+//     the search radius from every vehicle point cannot be found by any query, so leaving them out
+//     changes nothing but the cost).
+//  4. Rule::kLandmarkRatio (the paper, eq. 1): P_r = the static points within d_r of ANY point of
+//     the instance (each counted once), P_ic = its landmark points, theta = |P_ic| / |P_r|.
+//     Rule::kReferenceCount (the reference code): for each instance point count the landmark points
+//     within reference_radius, with multiplicity; theta = that sum / instance size.
+//     The instance is parked (kept) iff theta > theta0; otherwise it is removed. An instance with
+//     no static point around it (|P_r| = 0) has theta = 0 and is removed: nothing says it is
+//     parked.
+// d_r defaults to 0.5 m, the radius the reference code searches around each cluster point: the
+// ground right beside and under a vehicle's lowest points says where it stands, while a wider
+// radius reaches across a parking strip into the traffic lane next to it. Measured on simulator
+// `urban` scans (GT labels, 20 frames): parked-vehicle points kept 96.5 % at 0.5 m, 85 % at 1.0 m,
+// 85 % at 1.5 m, moving-vehicle points removed 100 % in all three; kReferenceCount keeps 77 %.
+#pragma once
+
+#include <nanoflann.hpp>
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "sage_icp/detail/dynamic_removal_search.hpp"
+#include "sage_icp/detail/euclidean_clustering.hpp"
+#include "sage_icp/detail/parallel.hpp"
+#include "sage_icp/labelled_cloud.hpp"
+
+namespace sage_icp {
+
+struct DynamicRemovalSetting {
+    enum class Rule { kLandmarkRatio, kReferenceCount };
+
+    bool enabled = true;             ///< the pipeline runs RDI only when true and labels are used
+    double cluster_tolerance = 0.5;  ///< [m] Euclidean clustering distance
+    int min_cluster_size = 5;        ///< smaller clusters are not instances
+    bool remove_small_clusters = true;
+    double search_radius = 0.5;  ///< d_r [m] (kLandmarkRatio)
+    /// kLandmarkRatio only: when no static point lies within d_r, theta is undefined; the radius
+    /// is doubled up to this value [m] before giving up. <= search_radius: no widening.
+    double max_search_radius = 2.0;
+    double theta0 = 0.5;  ///< Table I
+    Rule rule = Rule::kLandmarkRatio;
+    double reference_radius = 0.5;  ///< [m] per-point search radius of kReferenceCount
+
+    void validate() const {
+        const auto fail = [](const std::string &what) {
+            throw std::invalid_argument("dynamic_instance_removal.hpp: " + what);
+        };
+        if (!(cluster_tolerance > 0.0)) fail("cluster_tolerance must be > 0");
+        if (min_cluster_size < 1) fail("min_cluster_size must be >= 1");
+        if (!(search_radius > 0.0) || !(reference_radius > 0.0)) fail("radii must be > 0");
+        if (!(theta0 >= 0.0 && theta0 <= 1.0)) fail("theta0 must be in [0, 1]");
+    }
+    /// The largest radius any query uses.
+    double radius() const {
+        return rule == Rule::kLandmarkRatio ? std::max(search_radius, max_search_radius)
+                                            : reference_radius;
+    }
+};
+
+/// One vehicle instance and the evidence for its decision.
+struct DynamicInstance {
+    std::size_t first_point = 0;      ///< index (in the input cloud) of its first point
+    std::size_t size = 0;             ///< points
+    std::size_t static_points = 0;    ///< |P_r| (kReferenceCount: static hits with multiplicity)
+    std::size_t landmark_points = 0;  ///< |P_ic| (kReferenceCount: landmark hits with multiplicity)
+    double search_radius = 0.0;       ///< the radius that decided (kLandmarkRatio)
+    double theta = 0.0;
+    bool parked = false;  ///< kept in the cloud
+};
+
+struct DynamicRemovalResult {
+    std::vector<bool> removed;               ///< one flag per input point
+    std::vector<DynamicInstance> instances;  ///< in order of first point
+    std::size_t vehicle_points = 0;
+    std::size_t small_cluster_points = 0;  ///< vehicle points in clusters below min_cluster_size
+    std::size_t removed_points = 0;
+};
+
+/// Decides, for every vehicle instance of `cloud`, whether it is parked; see the header comment.
+template <class Labels>
+DynamicRemovalResult detectDynamicInstances(const LabelledCloud &cloud,
+                                            const Labels &labels,
+                                            const DynamicRemovalSetting &setting,
+                                            int num_threads = 1) {
+    setting.validate();
+    DynamicRemovalResult result;
+    result.removed.assign(cloud.size(), false);
+    std::vector<std::uint32_t> vehicle;
+    std::vector<Eigen::Vector3d> vehicle_points;
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+        if (!labels.isDynamic(cloud.labels[i])) continue;
+        vehicle.push_back(static_cast<std::uint32_t>(i));
+        vehicle_points.push_back(cloud.points[i]);
+    }
+    result.vehicle_points = vehicle.size();
+    if (vehicle.empty()) return result;
+
+    const detail::Clusters clusters =
+        detail::euclideanClusters(vehicle_points, setting.cluster_tolerance);
+    const auto min_size = static_cast<std::size_t>(setting.min_cluster_size);
+    // Members of each cluster, in input order.
+    std::vector<std::vector<Eigen::Vector3d>> members(clusters.count());
+    std::vector<std::size_t> first(clusters.count(), cloud.size());
+    for (std::size_t k = 0; k < vehicle.size(); ++k) {
+        const std::uint32_t c = clusters.id[k];
+        if (clusters.size[c] < min_size) continue;
+        if (members[c].empty()) first[c] = vehicle[k];
+        members[c].push_back(vehicle_points[k]);
+    }
+
+    const detail::StaticNeighbourhood near(cloud, labels, vehicle_points, setting.radius());
+    std::vector<DynamicInstance> decided(clusters.count());
+    detail::parallelFor(clusters.count(), num_threads, [&](std::size_t c) {
+        if (members[c].empty()) return;
+        DynamicInstance &inst = decided[c];
+        inst.first_point = first[c];
+        inst.size = members[c].size();
+        if (setting.rule == DynamicRemovalSetting::Rule::kLandmarkRatio) {
+            double r = setting.search_radius;
+            near.countUnique(members[c], r, inst.static_points, inst.landmark_points);
+            while (inst.static_points == 0 && r < setting.max_search_radius) {
+                r = std::min(2.0 * r, setting.max_search_radius);
+                near.countUnique(members[c], r, inst.static_points, inst.landmark_points);
+            }
+            inst.search_radius = r;
+            inst.theta = inst.static_points == 0
+                             ? 0.0
+                             : static_cast<double>(inst.landmark_points) / inst.static_points;
+        } else {
+            near.countWithMultiplicity(members[c], setting.reference_radius, inst.static_points,
+                                       inst.landmark_points);
+            inst.theta = static_cast<double>(inst.landmark_points) / inst.size;
+        }
+        inst.parked = inst.theta > setting.theta0;
+    });
+
+    for (std::size_t c = 0; c < clusters.count(); ++c) {
+        if (!members[c].empty()) result.instances.push_back(decided[c]);
+    }
+    for (std::size_t k = 0; k < vehicle.size(); ++k) {
+        const std::uint32_t c = clusters.id[k];
+        bool remove = false;
+        if (clusters.size[c] < min_size) {
+            ++result.small_cluster_points;
+            remove = setting.remove_small_clusters;
+        } else {
+            remove = !decided[c].parked;
+        }
+        if (remove) {
+            result.removed[vehicle[k]] = true;
+            ++result.removed_points;
+        }
+    }
+    return result;
+}
+
+/// The points of `cloud` not flagged in `removed`, in order.
+inline LabelledCloud withoutRemoved(const LabelledCloud &cloud, const std::vector<bool> &removed) {
+    if (removed.size() != cloud.size()) {
+        throw std::invalid_argument(
+            "dynamic_instance_removal.hpp: " + std::to_string(removed.size()) + " flags for " +
+            std::to_string(cloud.size()) + " points");
+    }
+    LabelledCloud out;
+    out.reserve(cloud.size());
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+        if (!removed[i]) out.push_back(cloud.points[i], cloud.labels[i]);
+    }
+    return out;
+}
+
+}  // namespace sage_icp

@@ -1,0 +1,173 @@
+// MapPolicy of SAGE-ICP's adaptive voxel map (AVM, paper Sec. III-D, Algorithm 1). Implements the
+// MapPolicy concept of voxel_hash_map.hpp on the shared detail::VoxelStore.
+//
+// For each incoming point p with label l, n = number of points already in its voxel:
+//   n <  N1        : add p (whatever its label);
+//   N1 <= n <= N2  : l ordinary -> p replaces ONE unlabeled point of the voxel, the first one in
+//                    storage order (the oldest surviving); no unlabeled point -> p is dropped.
+//                    l critical -> add p.  l unlabeled -> dropped;
+//   n >  N2        : dropped.
+// Algorithm 1's literal inner loop would overwrite EVERY unlabeled point with the same p,
+// collapsing the voxel's geometry onto one position; one replacement per incoming point keeps the
+// voxel's points distinct and still turns unlabeled points into semantic ones over time (paper Fig.
+// 1). Since n = N2 still admits a critical point, a voxel holds at most N2 + 1 points: memory is
+// bounded by (N2 + 1) points per voxel within r_max of the sensor, however often a place is seen.
+//
+// KISS-ICP's minimum spacing (refusing a point within sqrt(v^2 / N) of a stored one) is not part of
+// Algorithm 1 nor of the KISS-ICP 0.2.9 code SAGE-ICP forked, so it is off by default;
+// Setting::min_spacing turns it on for additions (with N = N1), never for replacements.
+//
+// After each update, voxels whose centre ((index + 0.5) * v, Algorithm 1's P(v_k)_center) is at
+// least r_max from the sensor are erased. PruneBy::kFirstPoint uses KISS-ICP's first-point rule
+// instead; the two differ by at most v * sqrt(3) / 2 at the boundary.
+#pragma once
+
+#include <tsl/robin_set.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "sage_icp/detail/voxel_store.hpp"
+
+namespace sage_icp {
+
+class AdaptiveVoxelMap {
+  public:
+    enum class PruneBy { kVoxelCentre, kFirstPoint };
+    enum class Insertion { kAdded, kReplaced, kDropped };
+
+    struct Setting {
+        double voxel_size = 0.8;      ///< [m] Table I text: 0.8 KITTI odometry, 1.0 KITTI-360; 0: v
+        int n1 = 20;                  ///< N1
+        int n2 = 40;                  ///< N2 (>= N1)
+        double max_distance = 100.0;  ///< r_max [m]; 0: the pipeline's max_range
+        PruneBy prune_by = PruneBy::kVoxelCentre;
+        bool min_spacing = false;  ///< KISS-ICP's sqrt(v^2 / N1) rule for additions
+    };
+
+    AdaptiveVoxelMap(const Setting &setting, double pipeline_voxel_size, double max_range)
+        : store_(setting.voxel_size > 0.0 ? setting.voxel_size : pipeline_voxel_size),
+          n1_(static_cast<std::size_t>(std::max(setting.n1, 0))),
+          n2_(static_cast<std::size_t>(std::max(setting.n2, 0))),
+          max_distance_(setting.max_distance > 0.0 ? setting.max_distance : max_range),
+          prune_by_(setting.prune_by),
+          min_spacing2_(setting.min_spacing && setting.n1 > 0
+                            ? store_.voxelSize() * store_.voxelSize() / setting.n1
+                            : 0.0) {
+        if (!(store_.voxelSize() > 0.0)) {
+            throw std::invalid_argument("adaptive_voxel_map.hpp: voxel size must be > 0");
+        }
+        if (setting.n1 < 1 || setting.n2 < setting.n1) {
+            throw std::invalid_argument("adaptive_voxel_map.hpp: need 1 <= N1 <= N2, got N1 = " +
+                                        std::to_string(setting.n1) +
+                                        ", N2 = " + std::to_string(setting.n2));
+        }
+    }
+
+    /// Inserts the frame's points (world frame, in order), then prunes around `origin`.
+    template <class Labels>
+    void update(const LabelledCloud &world_points,
+                const Eigen::Vector3d &origin,
+                const Labels &labels) {
+        for (std::size_t i = 0; i < world_points.size(); ++i) {
+            insert(world_points.points[i], world_points.labels[i], labels);
+        }
+        prune(origin);
+    }
+
+    /// Algorithm 1's loop body for one point.
+    template <class Labels>
+    Insertion insert(const Eigen::Vector3d &p, Label label, const Labels &labels) {
+        const Voxel key = toVoxel(p, store_.voxelSize());
+        detail::VoxelPoints &block = store_.at(key, n1_);
+        const std::size_t n = block.size();
+        if (n == 0) keys_.insert(key);
+        if (n < n1_) return add(block, p, label);
+        if (n > n2_) return Insertion::kDropped;
+        if (labels.isOrdinary(label)) {
+            for (std::size_t j = 0; j < n; ++j) {
+                if (block.labels[j] != 0) continue;
+                block.points[j] = p;
+                block.labels[j] = label;
+                return Insertion::kReplaced;
+            }
+            return Insertion::kDropped;
+        }
+        if (labels.isCritical(label)) return add(block, p, label);
+        return Insertion::kDropped;
+    }
+
+    /// Erases the voxels at least r_max from `origin` (see the header comment for the rule).
+    void prune(const Eigen::Vector3d &origin) {
+        if (prune_by_ == PruneBy::kFirstPoint) {
+            store_.removeFarFrom(origin, max_distance_);
+            for (auto it = keys_.begin(); it != keys_.end();) {
+                if (store_.find(*it) == nullptr) {
+                    it = keys_.erase(it);
+                } else {
+                    ++it;
+                }
+            }
+            return;
+        }
+        // VoxelStore erases empty voxels (and those whose first point is beyond the distance):
+        // empty the far ones by their centre, then let it erase exactly those.
+        const double max2 = max_distance_ * max_distance_;
+        const double v = store_.voxelSize();
+        for (auto it = keys_.begin(); it != keys_.end();) {
+            const Eigen::Vector3d centre = (it->cast<double>().array() + 0.5).matrix() * v;
+            if ((centre - origin).squaredNorm() >= max2) {
+                detail::VoxelPoints &block = store_.at(*it, 0);
+                block.points.clear();
+                block.labels.clear();
+                it = keys_.erase(it);
+            } else {
+                ++it;
+            }
+        }
+        store_.removeFarFrom(origin, std::numeric_limits<double>::infinity());
+    }
+
+    template <typename F>
+    void forEachCandidate(const Eigen::Vector3d &p, F &&f) const {
+        store_.forEachCandidate(p, std::forward<F>(f));
+    }
+
+    double voxelSize() const { return store_.voxelSize(); }
+    double maxDistance() const { return max_distance_; }
+    bool empty() const { return store_.empty(); }
+    std::size_t numVoxels() const { return store_.numVoxels(); }
+    std::size_t numPoints() const { return store_.numPoints(); }
+    LabelledCloud points() const { return store_.points(); }
+    const detail::VoxelPoints *voxel(const Voxel &v) const { return store_.find(v); }
+    void clear() {
+        store_.clear();
+        keys_.clear();
+    }
+
+  private:
+    Insertion add(detail::VoxelPoints &block, const Eigen::Vector3d &p, Label label) const {
+        if (min_spacing2_ > 0.0) {
+            for (const auto &q : block.points) {
+                if ((q - p).squaredNorm() < min_spacing2_) return Insertion::kDropped;
+            }
+        }
+        block.points.push_back(p);
+        block.labels.push_back(label);
+        return Insertion::kAdded;
+    }
+
+    detail::VoxelStore store_;
+    tsl::robin_set<Voxel, VoxelHash> keys_;  ///< the store's voxels, for pruning by centre
+    std::size_t n1_;
+    std::size_t n2_;
+    double max_distance_;
+    PruneBy prune_by_;
+    double min_spacing2_;
+};
+
+}  // namespace sage_icp

@@ -1,0 +1,82 @@
+// DownsamplePolicy of SAGE-ICP's semantic subsampling (SS, paper Sec. III-B): every label group is
+// downsampled on its own grid with its own voxel size S_g, so that a small critical class (poles,
+// signs, trunks, lane markings) keeps its points instead of losing each voxel to whichever point of
+// another class came first. Implements the DownsamplePolicy concept of
+// uniform_voxel_downsample.hpp.
+//
+// Within a group the rule is KISS-ICP's (detail::firstPointPerVoxel): the first point in input
+// order of each voxel of edge scale * S_g is kept, and the group's output follows its grid's
+// iteration order. Groups are emitted in group order (0, 1, ...), so the output is deterministic.
+// With a single group and S_0 = v this is exactly UniformVoxelDownsample. It runs on one thread:
+// the groups are very unequal (road and unlabeled dominate), and on a 120k-point KITTI scan both
+// passes take about 4 ms, against 2 ms for the uniform grid.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "sage_icp/labelled_cloud.hpp"
+#include "sage_icp/policies/uniform_voxel_downsample.hpp"
+
+namespace sage_icp {
+
+class ClassWiseVoxelDownsample {
+  public:
+    struct Setting {
+        /// S_g [m] indexed by LabelPolicy::group(); its size must equal numGroups(). Empty: every
+        /// group uses the pipeline's voxel size (still one grid per group). The default is Table
+        /// I's KITTI odometry row for SemanticKittiLabels' groups: road 0.6, plant 0.9, object 0.8,
+        /// vehicle 0.6, building 1.0, unlabeled 1.0.
+        std::vector<double> voxel_sizes{0.6, 0.9, 0.8, 0.6, 1.0, 1.0};
+    };
+
+    ClassWiseVoxelDownsample() : ClassWiseVoxelDownsample(Setting()) {}
+    explicit ClassWiseVoxelDownsample(const Setting &setting) : setting_(setting) {
+        for (std::size_t g = 0; g < setting_.voxel_sizes.size(); ++g) {
+            if (!(setting_.voxel_sizes[g] > 0.0)) {
+                throw std::invalid_argument(
+                    "class_wise_voxel_downsample.hpp: voxel size of group " + std::to_string(g) +
+                    " is " + std::to_string(setting_.voxel_sizes[g]) + ", must be > 0");
+            }
+        }
+    }
+
+    template <class Labels>
+    LabelledCloud apply(const LabelledCloud &in,
+                        double scale,
+                        double voxel_size,
+                        const Labels &labels) const {
+        const auto num_groups = static_cast<std::size_t>(labels.numGroups());
+        if (!setting_.voxel_sizes.empty() && setting_.voxel_sizes.size() != num_groups) {
+            throw std::invalid_argument(
+                "class_wise_voxel_downsample.hpp: " + std::to_string(setting_.voxel_sizes.size()) +
+                " voxel sizes for a label policy with " + std::to_string(num_groups) + " groups");
+        }
+        // Split by group, keeping input order inside each group (the first-point rule needs it).
+        std::vector<LabelledCloud> parts(num_groups);
+        for (std::size_t i = 0; i < in.size(); ++i) {
+            const int g = labels.group(in.labels[i]);
+            if (g < 0 || static_cast<std::size_t>(g) >= num_groups) {
+                throw std::out_of_range("class_wise_voxel_downsample.hpp: label " +
+                                        std::to_string(in.labels[i]) + " is in group " +
+                                        std::to_string(g) + ", outside [0, " +
+                                        std::to_string(num_groups) + ")");
+            }
+            parts[static_cast<std::size_t>(g)].push_back(in.points[i], in.labels[i]);
+        }
+        LabelledCloud out;
+        for (std::size_t g = 0; g < num_groups; ++g) {
+            const double size = setting_.voxel_sizes.empty() ? voxel_size : setting_.voxel_sizes[g];
+            if (!parts[g].empty()) detail::firstPointPerVoxel(parts[g], scale * size, out);
+        }
+        return out;
+    }
+
+    const Setting &setting() const { return setting_; }
+
+  private:
+    Setting setting_;
+};
+
+}  // namespace sage_icp

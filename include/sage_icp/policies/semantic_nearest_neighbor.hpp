@@ -1,0 +1,76 @@
+// AssociationPolicy of SAGE-ICP's semantic-assisted association (SAA, paper Sec. III-C, eq. 2-3).
+// Implements the AssociationPolicy concept of nearest_neighbor.hpp.
+//
+// Among the candidates in the 27 voxels around the source point p, pick the map point q with the
+// smallest semantic Euclidean distance d_se = gamma * |p - q|, where gamma = gamma0 when the labels
+// are equal or either is 0 (unlabeled counts as a match), and 1 otherwise. The chosen pair is then
+// gated on its PLAIN distance |p - q| < max_distance (the paper: "their Euclidean distance (not
+// d_se)"), so gamma0 changes which point is chosen, never how far a correspondence may reach.
+//
+// Consequence (tested): a same-class candidate at distance d_s beats a different-class one at d_d
+// iff gamma0 * d_s < d_d, i.e. whenever d_s < d_d / gamma0. This is the paper's d_se = gamma * |.|;
+// applying gamma to the squared distance instead would shrink that factor to 1 / sqrt(gamma0).
+// Ties keep the first candidate in the map's visiting order, as NearestNeighbor does.
+#pragma once
+
+#include <Eigen/Core>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "sage_icp/labelled_cloud.hpp"
+
+namespace sage_icp {
+
+class SemanticNearestNeighbor {
+  public:
+    struct Setting {
+        double gamma0 = 0.4;  ///< Table I, KITTI odometry (0.8 KITTI-360; 0.05 with GT labels)
+    };
+
+    SemanticNearestNeighbor() : SemanticNearestNeighbor(Setting()) {}
+    explicit SemanticNearestNeighbor(const Setting &setting) : gamma0_(setting.gamma0) {
+        if (!(gamma0_ > 0.0 && gamma0_ <= 1.0)) {
+            throw std::invalid_argument("semantic_nearest_neighbor.hpp: gamma0 = " +
+                                        std::to_string(gamma0_) + ", must be in (0, 1]");
+        }
+        gamma0_squared_ = gamma0_ * gamma0_;
+    }
+
+    /// gamma of eq. 3 for a source label and a map label.
+    double gamma(Label source, Label target) const {
+        return (source == target || source == 0 || target == 0) ? gamma0_ : 1.0;
+    }
+
+    template <class Map>
+    bool find(const Map &map,
+              const Eigen::Vector3d &p,
+              Label label,
+              double max_distance,
+              Eigen::Vector3d &match) const {
+        // Compare gamma^2 |p - q|^2: the same order as gamma |p - q| without a square root. The
+        // label test is branch-free (bitwise |) so that mixed labels do not stall the loop.
+        double best_se2 = std::numeric_limits<double>::max();
+        double best_d2 = std::numeric_limits<double>::max();
+        const bool source_unlabeled = label == 0;
+        map.forEachCandidate(p, [&](const Eigen::Vector3d &q, Label l) {
+            const double d2 = (q - p).squaredNorm();
+            const bool same = (l == label) | (l == 0) | source_unlabeled;
+            const double se2 = d2 * (same ? gamma0_squared_ : 1.0);
+            if (se2 < best_se2) {
+                best_se2 = se2;
+                best_d2 = d2;
+                match = q;
+            }
+        });
+        return best_d2 < max_distance * max_distance;
+    }
+
+    double gamma0() const { return gamma0_; }
+
+  private:
+    double gamma0_;
+    double gamma0_squared_;
+};
+
+}  // namespace sage_icp

@@ -1,0 +1,209 @@
+// Semantic subsampling (ClassWiseVoxelDownsample): one grid per label group with its own size,
+// KISS-ICP's first-point rule inside each group, and small objects that survive it.
+#include <catch2/catch.hpp>
+#include <map>
+#include <random>
+#include <set>
+
+#include "sage_icp/sage_icp.hpp"
+
+using sage_icp::ClassWiseVoxelDownsample;
+using sage_icp::LabelledCloud;
+using sage_icp::SemanticKittiLabels;
+using sage_icp::UniformVoxelDownsample;
+using sage_icp::Voxel;
+
+namespace {
+
+double uniform01(std::mt19937_64 &rng) {
+    return static_cast<double>(rng() >> 11) * 0x1.0p-53;
+}
+
+/// A random cloud of the given labels in a 20 m cube.
+LabelledCloud randomCloud(std::size_t n,
+                          const std::vector<sage_icp::Label> &labels,
+                          std::uint64_t seed) {
+    std::mt19937_64 rng(seed);
+    LabelledCloud c;
+    for (std::size_t i = 0; i < n; ++i) {
+        const Eigen::Vector3d p(20 * uniform01(rng) - 10, 20 * uniform01(rng) - 10,
+                                4 * uniform01(rng) - 2);
+        c.push_back(p, labels[rng() % labels.size()]);
+    }
+    return c;
+}
+
+}  // namespace
+
+TEST_CASE("ClassWiseVoxelDownsample: one point per voxel of each group's own size",
+          "[downsample]") {
+    const SemanticKittiLabels labels;
+    const LabelledCloud in = randomCloud(20000, {40, 70, 80, 10, 50, 0}, 1);
+    const ClassWiseVoxelDownsample ds;  // Table I KITTI sizes
+    const std::vector<double> sizes = ds.setting().voxel_sizes;
+    for (double scale : {0.5, 1.5}) {
+        const LabelledCloud out = ds.apply(in, scale, 1.0, labels);
+        // Expected: the first point of every (group, voxel) in input order.
+        std::map<std::pair<int, std::array<int, 3>>, std::size_t> first;
+        for (std::size_t i = 0; i < in.size(); ++i) {
+            const int g = labels.group(in.labels[i]);
+            const Voxel v = sage_icp::toVoxel(in.points[i], scale * sizes[g]);
+            first.insert({{g, {v.x(), v.y(), v.z()}}, i});
+        }
+        REQUIRE(out.size() == first.size());
+        std::set<std::size_t> expected;
+        for (const auto &kv : first) expected.insert(kv.second);
+        std::map<std::array<double, 3>, std::size_t> index_of;
+        for (std::size_t i = 0; i < in.size(); ++i) {
+            index_of[{in.points[i].x(), in.points[i].y(), in.points[i].z()}] = i;
+        }
+        std::set<std::size_t> got;
+        for (std::size_t k = 0; k < out.size(); ++k) {
+            const std::size_t i =
+                index_of.at({out.points[k].x(), out.points[k].y(), out.points[k].z()});
+            CHECK(in.labels[i] == out.labels[k]);
+            got.insert(i);
+        }
+        CHECK(got == expected);
+        // Output is grouped in group order.
+        for (std::size_t k = 1; k < out.size(); ++k) {
+            REQUIRE(labels.group(out.labels[k - 1]) <= labels.group(out.labels[k]));
+        }
+    }
+}
+
+TEST_CASE("ClassWiseVoxelDownsample: a single group at v equals UniformVoxelDownsample",
+          "[downsample]") {
+    const sage_icp::IgnoreLabels ignore;
+    const LabelledCloud in = randomCloud(5000, {0}, 2);
+    ClassWiseVoxelDownsample::Setting s;
+    s.voxel_sizes = {};
+    const ClassWiseVoxelDownsample classwise(s);
+    const UniformVoxelDownsample uniform;
+    for (double scale : {0.5, 1.5}) {
+        const LabelledCloud a = classwise.apply(in, scale, 0.8, ignore);
+        const LabelledCloud b = uniform.apply(in, scale, 0.8, ignore);
+        CHECK(a.points == b.points);
+        CHECK(a.labels == b.labels);
+    }
+}
+
+TEST_CASE("ClassWiseVoxelDownsample: a pole inside building voxels survives", "[downsample]") {
+    // A wall (building) scanned before a thin pole standing 0.3 m behind its plane: on one uniform
+    // grid every pole voxel already holds a wall point, on the class-wise grid it does not.
+    LabelledCloud in;
+    for (double y = -3.0; y <= 3.0; y += 0.05) {
+        for (double z = 0.0; z <= 4.0; z += 0.05) in.push_back({10.0, y, z}, 50);
+    }
+    for (double z = 0.0; z <= 4.0; z += 0.05) in.push_back({10.3, 0.1, z}, 80);
+    const SemanticKittiLabels labels;
+    const auto poles = [](const LabelledCloud &c) {
+        return std::count(c.labels.begin(), c.labels.end(), sage_icp::Label{80});
+    };
+    const LabelledCloud uniform_frame = UniformVoxelDownsample().apply(in, 0.5, 1.0, labels);
+    const LabelledCloud uniform_source =
+        UniformVoxelDownsample().apply(uniform_frame, 1.5, 1.0, labels);
+    const ClassWiseVoxelDownsample classwise;
+    const LabelledCloud frame = classwise.apply(in, 0.5, 1.0, labels);
+    const LabelledCloud source = classwise.apply(frame, 1.5, 1.0, labels);
+    CHECK(poles(uniform_source) == 0);
+    CHECK(poles(source) >= 1);
+    // Object voxels are 1.5 * 0.8 m: a 4 m pole keeps one point per 1.2 m cell it crosses.
+    CHECK(poles(source) == 4);
+}
+
+TEST_CASE("ClassWiseVoxelDownsample: bad voxel sizes are refused", "[downsample]") {
+    ClassWiseVoxelDownsample::Setting s;
+    s.voxel_sizes = {0.6, 0.0, 0.8, 0.6, 1.0, 1.0};
+    CHECK_THROWS_WITH(ClassWiseVoxelDownsample(s), Catch::Contains("group 1"));
+    s.voxel_sizes = {0.6, 0.9};
+    const ClassWiseVoxelDownsample two(s);
+    const LabelledCloud in = randomCloud(10, {40}, 4);
+    CHECK_THROWS_WITH(two.apply(in, 0.5, 1.0, SemanticKittiLabels()),
+                      Catch::Contains("2 voxel sizes for a label policy with 6 groups"));
+}
+
+#ifdef SAGE_ICP_HAVE_SIMULATOR
+#include "sage_icp_sim/simulator.hpp"
+
+namespace {
+
+/// Instances of `classes` in `cloud` (Euclidean clusters), and which of them keep at least one
+/// point after the pipeline's two downsampling passes (0.5 and 1.5 scale, v = 1 m).
+struct Survival {
+    std::size_t instances = 0, lost_uniform = 0, lost_classwise = 0, lost_by_both = 0;
+};
+
+template <class Downsample>
+LabelledCloud twoPasses(const Downsample &ds, const LabelledCloud &cloud) {
+    const SemanticKittiLabels labels;
+    return ds.apply(ds.apply(cloud, 0.5, 1.0, labels), 1.5, 1.0, labels);
+}
+
+void survival(const LabelledCloud &cloud,
+              const std::set<sage_icp::Label> &classes,
+              double tolerance,
+              Survival &out) {
+    std::vector<Eigen::Vector3d> points;
+    for (std::size_t k = 0; k < cloud.size(); ++k) {
+        if (classes.count(cloud.labels[k])) points.push_back(cloud.points[k]);
+    }
+    const auto clusters = sage_icp::detail::euclideanClusters(points, tolerance);
+    std::map<std::array<double, 3>, std::uint32_t> instance_of;
+    for (std::size_t k = 0; k < points.size(); ++k) {
+        instance_of[{points[k].x(), points[k].y(), points[k].z()}] = clusters.id[k];
+    }
+    const auto kept = [&](const LabelledCloud &source) {
+        std::set<std::uint32_t> ids;
+        for (const auto &p : source.points) {
+            const auto it = instance_of.find({p.x(), p.y(), p.z()});
+            if (it != instance_of.end()) ids.insert(it->second);
+        }
+        return ids;
+    };
+    const auto u = kept(twoPasses(UniformVoxelDownsample(), cloud));
+    const auto c = kept(twoPasses(ClassWiseVoxelDownsample(), cloud));
+    for (std::uint32_t id = 0; id < clusters.count(); ++id) {
+        ++out.instances;
+        out.lost_uniform += u.count(id) == 0;
+        out.lost_classwise += c.count(id) == 0;
+        out.lost_by_both += u.count(id) == 0 && c.count(id) == 0;
+    }
+}
+
+}  // namespace
+
+TEST_CASE("ClassWiseVoxelDownsample keeps the pole and sign instances uniform 1.5 m loses",
+          "[downsample][simulator]") {
+    namespace sim = sage_icp::sim;
+    const SemanticKittiLabels labels;
+    const sim::Trajectory trajectory = sim::generateTrajectory(sim::Preset::kUrban, 1000.0, 11);
+    const sim::World world({sim::Preset::kUrban, 11}, trajectory);
+    const sim::Simulator simulator(world);
+    // A pole and the sign it carries are one instance (clusters of pole and sign points, 1 m).
+    Survival poles, trunks, markings;
+    for (std::size_t i = 0; i < 400; i += 25) {
+        const sim::Scan scan = simulator.scanFrame(trajectory, i);
+        LabelledCloud cloud;
+        for (std::size_t k = 0; k < scan.size(); ++k) {
+            const Eigen::Vector3d p(scan.points[k].x, scan.points[k].y, scan.points[k].z);
+            const auto l = labels.classify(scan.labels[k], p.norm());
+            if (l != sage_icp::kDropPoint) cloud.push_back(p, l);
+        }
+        survival(cloud, {80, 81}, 1.0, poles);
+        survival(cloud, {71}, 0.5, trunks);
+        survival(cloud, {60}, 0.5, markings);
+    }
+    for (const auto &[name, s] : {std::pair{"pole/sign", poles}, std::pair{"trunk", trunks},
+                                  std::pair{"lane-marking", markings}}) {
+        WARN(name << " instances: " << s.instances << ", lost by uniform 1.5 m: " << s.lost_uniform
+                  << ", by class-wise: " << s.lost_classwise << " (" << s.lost_by_both
+                  << " by both)");
+    }
+    REQUIRE(poles.instances > 50);
+    REQUIRE(poles.lost_uniform > 0);  // the comparison means something on this scene
+    CHECK(poles.lost_by_both == 0);
+    CHECK(trunks.lost_classwise < trunks.lost_uniform);
+    CHECK(markings.lost_classwise < markings.lost_uniform / 4);
+}
+#endif

@@ -1,0 +1,367 @@
+// RDI (dynamic_instance_removal.hpp) on hand-built scenes: Euclidean clustering against brute
+// force, the paper's landmark ratio and the reference code's counting rule against brute-force
+// counts, parked vs stopped-on-the-road cars, small clusters, and the pipeline stage.
+#include <catch2/catch.hpp>
+#include <map>
+#include <random>
+
+#include "sage_icp/sage_icp.hpp"
+
+using sage_icp::DynamicRemovalSetting;
+using sage_icp::Label;
+using sage_icp::LabelledCloud;
+using sage_icp::SemanticKittiLabels;
+
+namespace {
+
+constexpr Label kCar = 10, kRoad = 40, kParking = 44, kSidewalk = 48, kBuilding = 50;
+
+/// Ground on z = 0 (0.2 m grid): parking strip y in [6, 9), sidewalk [9, 12), road elsewhere.
+void addGround(LabelledCloud &c) {
+    for (int i = -100; i < 100; ++i) {
+        for (int j = -100; j < 100; ++j) {
+            const double x = 0.2 * i + 0.05, y = 0.2 * j + 0.05;
+            const Label l = (y >= 6 && y < 9) ? kParking : (y >= 9 && y < 12) ? kSidewalk : kRoad;
+            c.push_back({x, y, 0.0}, l);
+        }
+    }
+}
+
+/// The surface of a 4.2 x 1.8 x 1.3 m car box whose bottom is 0.25 m above z = 0 (0.1 m grid).
+void addCar(LabelledCloud &c, const Eigen::Vector3d &centre_xy, double bottom = 0.25) {
+    const Eigen::Vector3d half(2.1, 0.9, 0.65);
+    const Eigen::Vector3d o = centre_xy + Eigen::Vector3d(0, 0, bottom + half.z());
+    for (int a = -21; a <= 21; ++a) {
+        for (int b = -9; b <= 9; ++b) {
+            for (int k = -6; k <= 6; ++k) {
+                const bool surface = std::abs(a) == 21 || std::abs(b) == 9 || std::abs(k) == 6;
+                if (surface) c.push_back(o + Eigen::Vector3d(0.1 * a, 0.1 * b, 0.1 * k), kCar);
+            }
+        }
+    }
+}
+
+/// Brute-force |P_r|, |P_ic| (paper) and the reference code's multiplicity counts.
+void bruteForce(const LabelledCloud &c,
+                const std::vector<std::size_t> &members,
+                double radius,
+                bool unique,
+                std::size_t &num_static,
+                std::size_t &num_landmark) {
+    const SemanticKittiLabels labels;
+    num_static = num_landmark = 0;
+    for (std::size_t s = 0; s < c.size(); ++s) {
+        const Label l = c.labels[s];
+        if (l == 0 || labels.isDynamic(l)) continue;
+        if ((c.points[s] - c.points[members.front()]).norm() > 12.0) continue;  // cars are < 10 m
+        std::size_t hits = 0;
+        for (std::size_t m : members) hits += (c.points[m] - c.points[s]).norm() < radius;
+        if (unique) hits = hits > 0;
+        num_static += hits;
+        if (labels.isLandmark(l)) num_landmark += hits;
+    }
+}
+
+std::vector<std::size_t> membersOf(const LabelledCloud &c, std::size_t first, double tolerance) {
+    // Flood fill from `first` over vehicle points (brute force).
+    std::vector<std::size_t> cars;
+    for (std::size_t j = 0; j < c.size(); ++j) {
+        if (c.labels[j] == kCar) cars.push_back(j);
+    }
+    std::vector<std::size_t> out = {first};
+    std::vector<bool> in(c.size(), false);
+    in[first] = true;
+    for (std::size_t k = 0; k < out.size(); ++k) {
+        for (std::size_t j : cars) {
+            if (!in[j] && (c.points[j] - c.points[out[k]]).norm() < tolerance) {
+                in[j] = true;
+                out.push_back(j);
+            }
+        }
+    }
+    return out;
+}
+
+}  // namespace
+
+TEST_CASE("Euclidean clustering equals brute-force connected components", "[rdi]") {
+    std::mt19937_64 rng(3);
+    const auto u = [&rng] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+    for (double tolerance : {0.3, 0.5, 1.0}) {
+        std::vector<Eigen::Vector3d> pts;
+        for (int blob = 0; blob < 30; ++blob) {
+            const Eigen::Vector3d c(20 * u(), 20 * u(), 2 * u());
+            const int n = 1 + static_cast<int>(rng() % 60);
+            for (int i = 0; i < n; ++i) pts.push_back(c + Eigen::Vector3d(u(), u(), u()) * 1.5);
+        }
+        const auto clusters = sage_icp::detail::euclideanClusters(pts, tolerance);
+        sage_icp::detail::UnionFind sets(pts.size());
+        for (std::uint32_t i = 0; i < pts.size(); ++i) {
+            for (std::uint32_t j = i + 1; j < pts.size(); ++j) {
+                if ((pts[i] - pts[j]).norm() < tolerance) sets.unite(i, j);
+            }
+        }
+        std::map<std::uint32_t, std::uint32_t> id_of_root;
+        std::vector<std::size_t> size;
+        for (std::uint32_t i = 0; i < pts.size(); ++i) {
+            const auto [it, inserted] =
+                id_of_root.insert({sets.find(i), static_cast<std::uint32_t>(id_of_root.size())});
+            if (inserted) size.push_back(0);
+            ++size[it->second];
+            REQUIRE(clusters.id[i] == it->second);
+        }
+        CHECK(clusters.size == size);
+    }
+}
+
+TEST_CASE("RDI: a car on a parking strip is kept, a car on the road is removed", "[rdi]") {
+    LabelledCloud cloud;
+    addGround(cloud);
+    const std::size_t parked_first = cloud.size();
+    addCar(cloud, {0, 7.5, 0});  // on parking
+    const std::size_t road_first = cloud.size();
+    addCar(cloud, {0, 0, 0});  // stopped on the road: removed by design
+    const std::size_t pair_first = cloud.size();
+    addCar(cloud, {10, 7.5, 0});  // two cars 0.3 m apart on parking: one instance
+    addCar(cloud, {14.5, 7.5, 0});
+    const std::size_t floating_first = cloud.size();
+    addCar(cloud, {-12, 0, 0}, 8.0);  // no static point within d_r: nothing says it is parked
+    const std::size_t small_first = cloud.size();
+    for (int k = 0; k < 3; ++k) cloud.push_back({-15.0 + 0.1 * k, 7.0, 1.0}, kCar);
+
+    const SemanticKittiLabels labels;
+    for (const auto rule : {DynamicRemovalSetting::Rule::kLandmarkRatio,
+                            DynamicRemovalSetting::Rule::kReferenceCount}) {
+        DynamicRemovalSetting setting;
+        setting.rule = rule;
+        const auto result = sage_icp::detectDynamicInstances(cloud, labels, setting);
+        REQUIRE(result.instances.size() == 4);
+        CHECK(result.instances[0].first_point == parked_first);
+        CHECK(result.instances[1].first_point == road_first);
+        CHECK(result.instances[2].first_point == pair_first);
+        CHECK(result.instances[3].first_point == floating_first);
+        CHECK(result.instances[0].parked);
+        CHECK_FALSE(result.instances[1].parked);
+        CHECK(result.instances[2].parked);
+        CHECK(result.instances[2].size == 2 * result.instances[0].size);
+        CHECK_FALSE(result.instances[3].parked);
+        CHECK(result.instances[3].theta == 0.0);
+        CHECK(result.small_cluster_points == 3);
+        const std::size_t car = result.instances[0].size;
+        CHECK(result.removed_points == 2 * car + 3);
+        for (std::size_t i = 0; i < cloud.size(); ++i) {
+            const bool removed = (i >= road_first && i < pair_first) || i >= floating_first;
+            if (i >= small_first) REQUIRE(removed);
+            REQUIRE(result.removed[i] == removed);
+        }
+        // The evidence matches a brute-force count.
+        const bool paper = rule == DynamicRemovalSetting::Rule::kLandmarkRatio;
+        for (std::size_t k : {0u, 1u}) {
+            const auto &inst = result.instances[k];
+            std::size_t num_static = 0, num_landmark = 0;
+            bruteForce(cloud, membersOf(cloud, inst.first_point, 0.5),
+                       paper ? inst.search_radius : setting.reference_radius, paper, num_static,
+                       num_landmark);
+            CHECK(inst.static_points == num_static);
+            CHECK(inst.landmark_points == num_landmark);
+            const double theta = paper ? static_cast<double>(num_landmark) / num_static
+                                       : static_cast<double>(num_landmark) / inst.size;
+            CHECK(inst.theta == Approx(theta));
+        }
+    }
+}
+
+TEST_CASE("RDI: unlabeled points are no evidence; small clusters can be kept", "[rdi]") {
+    LabelledCloud cloud;
+    // Unlabeled ground around a car, plus a 1 m wide parking patch under one side.
+    for (int i = -40; i < 40; ++i) {
+        for (int j = -40; j < 40; ++j) {
+            const double x = 0.2 * i + 0.05, y = 0.2 * j + 0.05;
+            cloud.push_back({x, y, 0.0}, (y > 0.9 && y < 1.9 && std::abs(x) < 2.5) ? kParking : 0);
+        }
+    }
+    addCar(cloud, {0, 0, 0});
+    for (int k = 0; k < 3; ++k) cloud.push_back({6.0 + 0.1 * k, 6.0, 1.0}, kCar);
+    DynamicRemovalSetting setting;
+    setting.remove_small_clusters = false;
+    const auto result = sage_icp::detectDynamicInstances(cloud, SemanticKittiLabels(), setting);
+    REQUIRE(result.instances.size() == 1);
+    CHECK(result.instances[0].landmark_points == result.instances[0].static_points);
+    CHECK(result.instances[0].parked);
+    CHECK(result.removed_points == 0);
+    CHECK(result.small_cluster_points == 3);
+    // With a building wall right beside it the same car is no longer on landmark ground.
+    for (int a = -25; a <= 25; ++a) {
+        for (int k = 0; k < 20; ++k) cloud.push_back({0.1 * a, -1.3, 0.1 * k}, kBuilding);
+    }
+    const auto walled = sage_icp::detectDynamicInstances(cloud, SemanticKittiLabels(), setting);
+    CHECK(walled.instances[0].static_points > result.instances[0].static_points);
+    CHECK_FALSE(walled.instances[0].parked);
+}
+
+TEST_CASE("RDI: results do not depend on the thread count", "[rdi]") {
+    LabelledCloud cloud;
+    addGround(cloud);
+    for (int k = 0; k < 8; ++k) addCar(cloud, {-16.0 + 5.0 * k, (k % 2) ? 7.5 : 2.0 * k - 6.0, 0});
+    DynamicRemovalSetting setting;
+    const auto a = sage_icp::detectDynamicInstances(cloud, SemanticKittiLabels(), setting, 1);
+    const auto b = sage_icp::detectDynamicInstances(cloud, SemanticKittiLabels(), setting, 2);
+    CHECK(a.removed == b.removed);
+    REQUIRE(a.instances.size() == b.instances.size());
+    for (std::size_t k = 0; k < a.instances.size(); ++k) {
+        CHECK(a.instances[k].static_points == b.instances[k].static_points);
+        CHECK(a.instances[k].landmark_points == b.instances[k].landmark_points);
+    }
+}
+
+TEST_CASE("RDI as a pipeline stage: on for sage, off for kiss and sage-no-rdi", "[rdi]") {
+    struct P {
+        float x, y, z;
+        std::uint32_t label;
+    };
+    LabelledCloud cloud;
+    addGround(cloud);
+    addCar(cloud, {0, 7.5, 0});
+    addCar(cloud, {3, 0, 0});
+    std::vector<P> scan;
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+        const Eigen::Vector3f p = cloud.points[i].cast<float>();
+        scan.push_back({p.x(), p.y(), p.z() - 1.7f, cloud.labels[i]});
+    }
+    LabelledCloud as_read;
+    for (const auto &p : scan)
+        as_read.push_back(Eigen::Vector3d(p.x, p.y, p.z), static_cast<Label>(p.label));
+    const auto direct =
+        sage_icp::detectDynamicInstances(as_read, SemanticKittiLabels(), DynamicRemovalSetting());
+    REQUIRE(direct.removed_points > 0);
+    for (const std::string name : {"sage", "kiss", "sage-no-rdi"}) {
+        sage_icp::visitConfiguration<P>(name, {}, [&](auto &pipeline) {
+            const auto result = pipeline.registerFrame(scan);
+            INFO(name);
+            REQUIRE(result.preprocess.kept == scan.size());
+            if (name == "sage") {
+                CHECK(result.dynamic.removed == direct.removed);
+                CHECK(result.dynamic.removed_points == direct.removed_points);
+            } else {
+                CHECK(result.dynamic.removed.empty());
+            }
+        });
+    }
+}
+
+TEST_CASE("RDI: bad settings are refused", "[rdi]") {
+    DynamicRemovalSetting s;
+    s.cluster_tolerance = 0.0;
+    CHECK_THROWS_WITH(sage_icp::detectDynamicInstances(LabelledCloud(), SemanticKittiLabels(), s),
+                      Catch::Contains("dynamic_instance_removal.hpp"));
+    s = {};
+    s.theta0 = 1.5;
+    CHECK_THROWS(sage_icp::detectDynamicInstances(LabelledCloud(), SemanticKittiLabels(), s));
+}
+
+#ifdef SAGE_ICP_HAVE_SIMULATOR
+#include "sage_icp_sim/labels.hpp"
+#include "sage_icp_sim/simulator.hpp"
+
+namespace {
+
+struct RdiScore {
+    std::size_t moving = 0, moving_removed = 0;  // GT moving ids, inside the label range
+    std::size_t parked = 0, parked_kept = 0;     // static vehicles on parking / sidewalk
+    std::size_t stopped = 0,
+                stopped_removed = 0;  // static vehicles on the road (removed by design)
+    std::size_t removed = 0;
+};
+
+/// Runs RDI on `frames` scans of a simulated sequence and scores it against the ground truth,
+/// which the module never sees (it gets the labels with the moving ids folded, as a network's).
+void scoreRdi(
+    sage_icp::sim::Preset preset, std::uint64_t seed, int frames, int step, RdiScore &score) {
+    namespace sim = sage_icp::sim;
+    const sim::Trajectory trajectory =
+        sim::generateTrajectory(preset, 3.0 * frames * step + 50.0, seed);
+    const sim::World world({preset, seed}, trajectory);
+    const sim::Simulator simulator(world);
+    const SemanticKittiLabels labels;
+    for (int f = 0; f < frames; ++f) {
+        const std::size_t i = static_cast<std::size_t>(f * step);
+        const sim::Scan scan = simulator.scanFrame(trajectory, i);
+        LabelledCloud cloud;  // what preprocessing hands to RDI
+        std::vector<std::uint32_t> truth;
+        for (std::size_t k = 0; k < scan.size(); ++k) {
+            const Eigen::Vector3d p(scan.points[k].x, scan.points[k].y, scan.points[k].z);
+            const Label l = labels.classify(scan.labels[k], p.norm());
+            if (l == sage_icp::kDropPoint) continue;
+            cloud.push_back(p, l);
+            truth.push_back(scan.labels[k]);
+        }
+        const auto result =
+            sage_icp::detectDynamicInstances(cloud, labels, DynamicRemovalSetting());
+        score.removed += result.removed_points;
+        // Where each static vehicle stands: the ground class under its centroid.
+        std::map<std::uint16_t, std::pair<Eigen::Vector3d, int>> centroid;
+        for (std::size_t k = 0; k < cloud.size(); ++k) {
+            const auto id = sim::label::semantic(truth[k]);
+            if (!sim::label::isVehicle(id) || sim::label::isMoving(id)) continue;
+            auto &c =
+                centroid.try_emplace(sim::label::instance(truth[k]), Eigen::Vector3d::Zero(), 0)
+                    .first->second;
+            c.first += cloud.points[k];
+            ++c.second;
+        }
+        std::map<std::uint16_t, bool> parked;
+        for (const auto &[instance, c] : centroid) {
+            const Eigen::Vector3d w = trajectory.poses[i] * (c.first / c.second);
+            sim::GroundQuery q;
+            parked[instance] =
+                world.ground(w.x(), w.y(), q) && (q.surface.label == sim::label::kParking ||
+                                                  q.surface.label == sim::label::kSidewalk);
+        }
+        for (std::size_t k = 0; k < cloud.size(); ++k) {
+            const auto id = sim::label::semantic(truth[k]);
+            if (cloud.labels[k] == 0 || !sim::label::isVehicle(id)) continue;  // beyond 50 m
+            const bool removed = result.removed[k];
+            if (sim::label::isMoving(id)) {
+                ++score.moving;
+                score.moving_removed += removed;
+            } else if (parked.at(sim::label::instance(truth[k]))) {
+                ++score.parked;
+                score.parked_kept += !removed;
+            } else {
+                ++score.stopped;
+                score.stopped_removed += removed;
+            }
+        }
+    }
+}
+
+}  // namespace
+
+TEST_CASE("RDI on simulated urban and highway scans: moving removed, parked kept",
+          "[rdi][simulator]") {
+    // Pooled over several worlds (4 scans each, 2.5 s apart): one row of parked cars right beside
+    // the ego can hold more points than all the others of a sequence, so one world is a poor
+    // sample (single urban worlds range from 71 % to 99 % parked kept). Highway worlds have no
+    // parked cars, only vehicles stopped on the shoulder (on the road: removed by design).
+    for (const auto preset : {sage_icp::sim::Preset::kUrban, sage_icp::sim::Preset::kHighway}) {
+        const bool urban = preset == sage_icp::sim::Preset::kUrban;
+        RdiScore s;
+        for (std::uint64_t seed = 1; seed <= (urban ? 10u : 4u); ++seed) {
+            scoreRdi(preset, seed, 4, 25, s);
+        }
+        const double recall = static_cast<double>(s.moving_removed) / s.moving;
+        const double kept = s.parked ? static_cast<double>(s.parked_kept) / s.parked : 1.0;
+        const double precision =
+            static_cast<double>(s.moving_removed) / std::max<std::size_t>(s.removed, 1);
+        WARN(sage_icp::sim::toString(preset)
+             << ": moving-vehicle points removed " << 100.0 * recall << " % of " << s.moving
+             << ", parked kept " << 100.0 * kept << " % of " << s.parked
+             << ", stopped on the road removed " << s.stopped_removed << " of " << s.stopped
+             << "; removed points that move: " << 100.0 * precision << " %");
+        REQUIRE(s.moving > 5000);
+        CHECK(recall >= 0.95);
+        CHECK(kept >= 0.90);
+        if (urban) CHECK(s.parked > 10000);
+    }
+}
+#endif
