@@ -45,20 +45,25 @@ struct PipelineSetting {
 };
 
 enum class FrameStatus {
-    kOk,              ///< registered to the map
-    kFirstFrame,      ///< the map was empty: the pose is the prediction (identity at start)
-    kNoValidPoints,   ///< nothing survived preprocessing: the pose is the prediction, map unchanged
-    kNotConverged,    ///< the iteration limit was reached; the pose is the last iterate
-    kNoCorrespondences///< no source point found a map point within the threshold: the prediction
+    kOk,             ///< registered to the map
+    kFirstFrame,     ///< the map was empty: the pose is the prediction (identity at start)
+    kNoValidPoints,  ///< nothing survived preprocessing: the pose is the prediction, map unchanged
+    kNotConverged,   ///< the iteration limit was reached; the pose is the last iterate
+    kNoCorrespondences  ///< no source point found a map point within the threshold: the prediction
 };
 
 inline const char *toString(FrameStatus s) {
     switch (s) {
-        case FrameStatus::kOk: return "ok";
-        case FrameStatus::kFirstFrame: return "first_frame";
-        case FrameStatus::kNoValidPoints: return "no_valid_points";
-        case FrameStatus::kNotConverged: return "not_converged";
-        case FrameStatus::kNoCorrespondences: return "no_correspondences";
+        case FrameStatus::kOk:
+            return "ok";
+        case FrameStatus::kFirstFrame:
+            return "first_frame";
+        case FrameStatus::kNoValidPoints:
+            return "no_valid_points";
+        case FrameStatus::kNotConverged:
+            return "not_converged";
+        case FrameStatus::kNoCorrespondences:
+            return "no_correspondences";
     }
     return "unknown";
 }
@@ -70,7 +75,9 @@ struct StageTimes {
     double downsample = 0.0;
     double registration = 0.0;  ///< association + optimisation
     double map_update = 0.0;
-    double total() const { return preprocess + dynamic_removal + downsample + registration + map_update; }
+    double total() const {
+        return preprocess + dynamic_removal + downsample + registration + map_update;
+    }
 };
 
 struct FrameResult {
@@ -94,7 +101,7 @@ template <class PointT,
           class AssociationPolicy = SemanticNearestNeighbor,
           class MapPolicy = AdaptiveVoxelMap>
 class SageICP {
-public:
+  public:
     struct Config {
         PipelineSetting pipeline;
         /// RDI; on by default exactly when the LabelPolicy uses labels (off for KISS-ICP).
@@ -148,9 +155,11 @@ public:
         const Eigen::Isometry3d prediction = last_pose_ * last_delta_;
         result.sigma = threshold_.sigma();
         const double kappa = config_.pipeline.registration.kernel == KernelScale::kSigma
-                                 ? result.sigma : result.sigma / 3.0;
-        result.registration = alignPointsToMap(source, map_, association_, prediction, 3.0 * result.sigma,
-                                               kappa, config_.pipeline.registration, threads_);
+                                 ? result.sigma
+                                 : result.sigma / 3.0;
+        result.registration =
+            alignPointsToMap(source, map_, association_, prediction, 3.0 * result.sigma, kappa,
+                             config_.pipeline.registration, threads_);
         const Eigen::Isometry3d pose = result.registration.pose;
         const auto t3 = Clock::now();
         result.status = statusOf(result, source);
@@ -192,7 +201,7 @@ public:
         return LabelPolicy::uses_labels && config_.dynamic_removal.enabled;
     }
 
-private:
+  private:
     static DynamicRemovalSetting defaultDynamicRemoval() {
         DynamicRemovalSetting s;
         s.enabled = LabelPolicy::uses_labels;
