@@ -9,6 +9,7 @@
 
 #include <Eigen/Geometry>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -214,7 +215,17 @@ class SageICP {
             p.preprocess.min_range >= p.preprocess.max_range) {
             throw std::invalid_argument("SageICP: need 0 <= min_range < max_range");
         }
-        if (!(p.voxelSize() > 0.0)) throw std::invalid_argument("SageICP: voxel_size must be > 0");
+        if (!std::isfinite(p.preprocess.max_range)) {
+            throw std::invalid_argument("SageICP: max_range must be finite (it bounds sigma)");
+        }
+        if (!(p.voxel_size >= 0.0) || !(p.voxelSize() > 0.0)) {
+            throw std::invalid_argument(
+                "SageICP: voxel_size must be > 0 (or 0 for max_range / 100)");
+        }
+        // Voxel indices are int: every admitted point must index within +-2^30 voxels.
+        if (p.preprocess.max_range / p.voxelSize() >= 1073741824.0) {
+            throw std::invalid_argument("SageICP: max_range / voxel_size must stay below 2^30");
+        }
         if (!(p.threshold.initial_threshold > 0.0)) {
             throw std::invalid_argument("SageICP: initial_threshold must be > 0");
         }
