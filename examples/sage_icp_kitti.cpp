@@ -16,6 +16,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <memory>
 #include <numeric>
 #include <stdexcept>
@@ -150,6 +151,9 @@ int main(int argc, char **argv) {
 #endif
         }
         sage_icp::StageTimes stages;
+        std::vector<double> iterations;
+        std::map<std::string, std::size_t> statuses;
+        std::vector<double> overlap, information;
         sage_icp::visitConfiguration<sage_icp::io::KittiPoint>(
             opt.config, opt.preset, [&](auto &pipeline) {
                 for (std::size_t i = 0; i < n; ++i) {
@@ -172,6 +176,12 @@ int main(int argc, char **argv) {
                                      std::chrono::steady_clock::now() - t0)
                                      .count());
                     poses.push_back(r.pose);
+                    iterations.push_back(r.registration.iterations);
+                    ++statuses[sage_icp::toString(r.status)];
+                    if (r.alignment.samples > 0) {
+                        overlap.push_back(r.alignment.overlap);
+                        information.push_back(r.alignment.information(0));
+                    }
                     stages.preprocess += r.times.preprocess / n;
                     stages.dynamic_removal += r.times.dynamic_removal / n;
                     stages.downsample += r.times.downsample / n;
@@ -190,6 +200,21 @@ int main(int argc, char **argv) {
             "map_update=%.3f\n",
             stages.preprocess, stages.dynamic_removal, stages.downsample, stages.registration,
             stages.map_update);
+        std::printf("icp_iterations mean=%.2f median=%.0f p95=%.0f max=%.0f\n",
+                    std::accumulate(iterations.begin(), iterations.end(), 0.0) /
+                        static_cast<double>(std::max<std::size_t>(1, iterations.size())),
+                    percentile(iterations, 0.5), percentile(iterations, 0.95),
+                    percentile(iterations, 1.0));
+        std::printf("status");
+        for (const auto &[name, count] : statuses) std::printf(" %s=%zu", name.c_str(), count);
+        std::printf("\n");
+        if (!overlap.empty()) {
+            std::printf(
+                "alignment overlap_min=%.3f overlap_median=%.3f information_min=%.4f "
+                "information_median=%.4f\n",
+                percentile(overlap, 0.0), percentile(overlap, 0.5), percentile(information, 0.0),
+                percentile(information, 0.5));
+        }
 
         if (seq.hasPoses()) {
             std::vector<Eigen::Isometry3d> gt(seq.poses().begin(), seq.poses().begin() + n);

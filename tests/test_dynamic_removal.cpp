@@ -199,6 +199,30 @@ TEST_CASE("RDI: unlabeled points are no evidence; small clusters can be kept", "
     CHECK_FALSE(walled.instances[0].parked);
 }
 
+TEST_CASE("RDI: with no static point within d_r the radius widens, up to its limit", "[rdi]") {
+    // A car whose surroundings were not seen within 0.5 m (as inside the sensor's blind ring):
+    // parking ground only from 0.8 m beyond its footprint.
+    LabelledCloud cloud;
+    for (int i = -60; i < 60; ++i) {
+        for (int j = -60; j < 60; ++j) {
+            const double x = 0.1 * i + 0.05, y = 0.1 * j + 0.05;
+            if (std::abs(x) < 2.1 + 0.8 && std::abs(y) < 0.9 + 0.8) continue;
+            cloud.push_back({x, y, 0.0}, kParking);
+        }
+    }
+    addCar(cloud, {0, 0, 0});
+    DynamicRemovalSetting setting;
+    const auto widened = sage_icp::detectDynamicInstances(cloud, SemanticKittiLabels(), setting);
+    REQUIRE(widened.instances.size() == 1);
+    CHECK(widened.instances[0].search_radius == 1.0);  // 0.5 found nothing, 1.0 did
+    CHECK(widened.instances[0].parked);
+    setting.max_search_radius = setting.search_radius;  // the paper's rule alone
+    const auto fixed = sage_icp::detectDynamicInstances(cloud, SemanticKittiLabels(), setting);
+    CHECK(fixed.instances[0].static_points == 0);
+    CHECK_FALSE(fixed.instances[0].parked);
+    CHECK(fixed.removed_points == fixed.instances[0].size);
+}
+
 TEST_CASE("RDI: results do not depend on the thread count", "[rdi]") {
     LabelledCloud cloud;
     addGround(cloud);

@@ -14,14 +14,22 @@
 //     the instance (each counted once), P_ic = its landmark points, theta = |P_ic| / |P_r|.
 //     Rule::kReferenceCount (the reference code): for each instance point count the landmark points
 //     within reference_radius, with multiplicity; theta = that sum / instance size.
-//     The instance is parked (kept) iff theta > theta0; otherwise it is removed. An instance with
-//     no static point around it (|P_r| = 0) has theta = 0 and is removed: nothing says it is
-//     parked.
+//     The instance is parked (kept) iff theta > theta0; otherwise it is removed.
+//  5. theta is undefined when no static point lies within d_r (|P_r| = 0): typically a vehicle
+//     inside the sensor's blind ring (an HDL-64E sees no ground closer than ~3.7 m), or one seen
+//     only above an occluder. The radius is then doubled, up to max_search_radius (2 m), until some
+//     static point is found; with none even then, theta = 0 and the instance is removed: nothing
+//     says it is parked. (An extension of the paper, which does not say; it changes nothing for
+//     instances the paper's rule can decide.)
 // d_r defaults to 0.5 m, the radius the reference code searches around each cluster point: the
 // ground right beside and under a vehicle's lowest points says where it stands, while a wider
 // radius reaches across a parking strip into the traffic lane next to it. Measured on simulator
-// `urban` scans (GT labels, 20 frames): parked-vehicle points kept 96.5 % at 0.5 m, 85 % at 1.0 m,
-// 85 % at 1.5 m, moving-vehicle points removed 100 % in all three; kReferenceCount keeps 77 %.
+// `urban` scans (GT labels, 20 frames, before the widening of step 5): parked-vehicle points kept
+// 96.5 % at 0.5 m, 85 % at 1.0 m and at 1.5 m; moving-vehicle points removed 100 % in all three.
+// With step 5, over 10 worlds x 10 frames: moving removed 100 %, parked kept 91.9 % (single
+// worlds 71-99 %: a row of parked cars right beside the ego, whose visible ground is the road,
+// can outweigh all other cars of a sequence). kReferenceCount keeps 77 % on the same 20 frames.
+// Vehicles stopped on the road are removed by design (paper Sec. III-B).
 #pragma once
 
 #include <nanoflann.hpp>
@@ -122,31 +130,64 @@ DynamicRemovalResult detectDynamicInstances(const LabelledCloud &cloud,
         members[c].push_back(vehicle_points[k]);
     }
 
-    const detail::StaticNeighbourhood near(cloud, labels, vehicle_points, setting.radius());
-    std::vector<DynamicInstance> decided(clusters.count());
-    detail::parallelFor(clusters.count(), num_threads, [&](std::size_t c) {
-        if (members[c].empty()) return;
-        DynamicInstance &inst = decided[c];
-        inst.first_point = first[c];
-        inst.size = members[c].size();
-        if (setting.rule == DynamicRemovalSetting::Rule::kLandmarkRatio) {
-            double r = setting.search_radius;
-            near.countUnique(members[c], r, inst.static_points, inst.landmark_points);
-            while (inst.static_points == 0 && r < setting.max_search_radius) {
-                r = std::min(2.0 * r, setting.max_search_radius);
-                near.countUnique(members[c], r, inst.static_points, inst.landmark_points);
+    // Static points near the instances only (small clusters need no evidence), at the first
+    // radius; a second, wider neighbourhood is built only around instances it leaves undecided.
+    const bool ratio = setting.rule == DynamicRemovalSetting::Rule::kLandmarkRatio;
+    const auto pointsOf = [&](auto &&selected) {
+        std::vector<Eigen::Vector3d> pts;
+        for (std::size_t c = 0; c < clusters.count(); ++c) {
+            if (!members[c].empty() && selected(c)) {
+                pts.insert(pts.end(), members[c].begin(), members[c].end());
             }
-            inst.search_radius = r;
-            inst.theta = inst.static_points == 0
-                             ? 0.0
-                             : static_cast<double>(inst.landmark_points) / inst.static_points;
-        } else {
-            near.countWithMultiplicity(members[c], setting.reference_radius, inst.static_points,
-                                       inst.landmark_points);
-            inst.theta = static_cast<double>(inst.landmark_points) / inst.size;
         }
+        return pts;
+    };
+    std::vector<DynamicInstance> decided(clusters.count());
+    const auto decide = [&](DynamicInstance &inst) {
+        inst.theta =
+            ratio ? (inst.static_points == 0 ? 0.0
+                                             : static_cast<double>(inst.landmark_points) /
+                                                   static_cast<double>(inst.static_points))
+                  : static_cast<double>(inst.landmark_points) / static_cast<double>(inst.size);
         inst.parked = inst.theta > setting.theta0;
-    });
+    };
+    {
+        const double r = ratio ? setting.search_radius : setting.reference_radius;
+        const detail::StaticNeighbourhood near(cloud, labels,
+                                               pointsOf([](std::size_t) { return true; }), r);
+        detail::parallelFor(clusters.count(), num_threads, [&](std::size_t c) {
+            if (members[c].empty()) return;
+            DynamicInstance &inst = decided[c];
+            inst.first_point = first[c];
+            inst.size = members[c].size();
+            inst.search_radius = r;
+            if (ratio) {
+                near.countUnique(members[c], r, inst.static_points, inst.landmark_points);
+            } else {
+                near.countWithMultiplicity(members[c], r, inst.static_points, inst.landmark_points);
+            }
+            decide(inst);
+        });
+    }
+    const auto undecided = [&](std::size_t c) { return decided[c].static_points == 0; };
+    if (ratio && setting.max_search_radius > setting.search_radius) {
+        const auto wide_points = pointsOf(undecided);
+        if (!wide_points.empty()) {
+            const detail::StaticNeighbourhood wide(cloud, labels, wide_points,
+                                                   setting.max_search_radius);
+            detail::parallelFor(clusters.count(), num_threads, [&](std::size_t c) {
+                if (members[c].empty() || !undecided(c)) return;
+                DynamicInstance &inst = decided[c];
+                double r = setting.search_radius;
+                while (inst.static_points == 0 && r < setting.max_search_radius) {
+                    r = std::min(2.0 * r, setting.max_search_radius);
+                    wide.countUnique(members[c], r, inst.static_points, inst.landmark_points);
+                }
+                inst.search_radius = r;
+                decide(inst);
+            });
+        }
+    }
 
     for (std::size_t c = 0; c < clusters.count(); ++c) {
         if (!members[c].empty()) result.instances.push_back(decided[c]);

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "sage_icp/adaptive_threshold.hpp"
+#include "sage_icp/alignment_check.hpp"
 #include "sage_icp/detail/parallel.hpp"
 #include "sage_icp/dynamic_instance_removal.hpp"
 #include "sage_icp/labelled_cloud.hpp"
@@ -38,7 +39,8 @@ struct PipelineSetting {
     double voxel_size = 0.0;  ///< v [m]; 0: max_range / 100 (KISS-ICP's derived default)
     AdaptiveThreshold::Setting threshold;
     RegistrationSetting registration;
-    int num_threads = 0;  ///< 0: all cores. Poses are bit-identical for any value.
+    AlignmentCheckSetting alignment;  ///< degeneracy and overlap of each registration
+    int num_threads = 0;              ///< 0: all cores. Poses are bit-identical for any value.
 
     double voxelSize() const {
         return voxel_size > 0.0 ? voxel_size : preprocess.max_range / 100.0;
@@ -50,7 +52,14 @@ enum class FrameStatus {
     kFirstFrame,     ///< the map was empty: the pose is the prediction (identity at start)
     kNoValidPoints,  ///< nothing survived preprocessing: the pose is the prediction, map unchanged
     kNotConverged,   ///< the iteration limit was reached; the pose is the last iterate
-    kNoCorrespondences  ///< no source point found a map point within the threshold: the prediction
+    kNoCorrespondences,  ///< no source point found a map point within the threshold: the prediction
+    /// Registered, but the scene leaves some directions unconstrained (a plane, a tunnel): along
+    /// them the pose keeps the constant-velocity prediction. FrameResult::alignment says which.
+    kDegenerate,
+    /// Less than AlignmentCheckSetting::min_overlap of the scan lies on the map at the registered
+    /// pose: most likely a wrong registration (a jump beyond ICP's reach, a changed scene). The
+    /// pose is ICP's and is already in the map; the caller decides (e.g. reset).
+    kLowOverlap
 };
 
 inline const char *toString(FrameStatus s) {
@@ -65,6 +74,10 @@ inline const char *toString(FrameStatus s) {
             return "not_converged";
         case FrameStatus::kNoCorrespondences:
             return "no_correspondences";
+        case FrameStatus::kDegenerate:
+            return "degenerate";
+        case FrameStatus::kLowOverlap:
+            return "low_overlap";
     }
     return "unknown";
 }
@@ -92,7 +105,8 @@ struct FrameResult {
     std::size_t num_frame_points = 0;   ///< after 0.5 v downsampling (what enters the map)
     std::size_t num_source_points = 0;  ///< after 1.5 v downsampling (what is registered)
     RegistrationResult registration;
-    double sigma = 0.0;  ///< adaptive threshold used for this frame
+    AlignmentReport alignment;  ///< evaluated when a map existed and correspondences were found
+    double sigma = 0.0;         ///< adaptive threshold used for this frame
     StageTimes times;
 };
 
@@ -161,7 +175,14 @@ class SageICP {
         result.registration =
             alignPointsToMap(source, map_, association_, prediction, 3.0 * result.sigma, kappa,
                              config_.pipeline.registration, threads_);
-        const Eigen::Isometry3d pose = result.registration.pose;
+        Eigen::Isometry3d pose = result.registration.pose;
+        if (!map_.empty() && result.registration.correspondences > 0) {
+            result.alignment = checkAlignment(source, pose, map_, v, config_.pipeline.alignment);
+            if (result.alignment.degenerate()) {  // keep the prediction where the scene is silent
+                const Vector6d xi = se3Log(prediction.inverse() * pose);
+                pose = normalized(prediction * se3Exp(result.alignment.constrainedPart(xi)));
+            }
+        }
         const auto t3 = Clock::now();
         result.status = statusOf(result, source);
 
@@ -232,6 +253,13 @@ class SageICP {
         if (p.registration.max_iterations < 1) {
             throw std::invalid_argument("SageICP: max_iterations must be >= 1");
         }
+        const auto &a = p.alignment;
+        if (!(a.min_information >= 0.0) || !(a.min_overlap >= 0.0 && a.min_overlap <= 1.0) ||
+            a.max_samples < 1 || !(a.radius >= 0.0) || !(a.noise > 0.0)) {
+            throw std::invalid_argument(
+                "SageICP: alignment check needs min_information >= 0, min_overlap in [0, 1], "
+                "max_samples >= 1, radius >= 0 and noise > 0");
+        }
         if (c.dynamic_removal.enabled) c.dynamic_removal.validate();
         return c;
     }
@@ -240,7 +268,12 @@ class SageICP {
         if (source.empty()) return FrameStatus::kNoValidPoints;
         if (map_.empty()) return FrameStatus::kFirstFrame;
         if (r.registration.correspondences == 0) return FrameStatus::kNoCorrespondences;
+        const auto &check = config_.pipeline.alignment;
+        if (r.alignment.evaluated && r.alignment.overlap < check.min_overlap) {
+            return FrameStatus::kLowOverlap;
+        }
         if (!r.registration.converged) return FrameStatus::kNotConverged;
+        if (r.alignment.degenerate()) return FrameStatus::kDegenerate;
         return FrameStatus::kOk;
     }
 

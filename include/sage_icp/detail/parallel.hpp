@@ -20,13 +20,16 @@ inline int resolveThreads(int requested) {
 #endif
 }
 
-/// Calls f(i) for i in [0, n), in parallel when threads > 1.
+/// Calls f(i) for i in [0, n), in parallel when threads > 1. Blocks are handed out one at a time
+/// (dynamic schedule): on a loaded machine a thread that loses its core delays only the block it
+/// holds, where a static split makes the whole region wait for that thread's half (measured on
+/// KITTI frames at load 4.5 on 2 cores: registration 147 ms static, see bench/RESULTS.md).
 template <typename F>
 void parallelFor(std::size_t n, int threads, F &&f) {
 #ifdef _OPENMP
     if (threads > 1 && n > 1) {
         const auto count = static_cast<long long>(n);
-#pragma omp parallel for num_threads(threads) schedule(static)
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
         for (long long i = 0; i < count; ++i) f(static_cast<std::size_t>(i));
         return;
     }

@@ -54,16 +54,17 @@ class ClassWiseVoxelDownsample {
                 " voxel sizes for a label policy with " + std::to_string(num_groups) + " groups");
         }
         // Split by group, keeping input order inside each group (the first-point rule needs it).
-        std::vector<LabelledCloud> parts(num_groups);
+        // Counted first so that every part is allocated once (growing large vectors by doubling
+        // costs more in page faults than the downsampling itself).
+        std::vector<std::size_t> count(num_groups, 0);
         for (std::size_t i = 0; i < in.size(); ++i) {
-            const int g = labels.group(in.labels[i]);
-            if (g < 0 || static_cast<std::size_t>(g) >= num_groups) {
-                throw std::out_of_range("class_wise_voxel_downsample.hpp: label " +
-                                        std::to_string(in.labels[i]) + " is in group " +
-                                        std::to_string(g) + ", outside [0, " +
-                                        std::to_string(num_groups) + ")");
-            }
-            parts[static_cast<std::size_t>(g)].push_back(in.points[i], in.labels[i]);
+            ++count[checkedGroup(labels, in.labels[i], num_groups)];
+        }
+        std::vector<LabelledCloud> parts(num_groups);
+        for (std::size_t g = 0; g < num_groups; ++g) parts[g].reserve(count[g]);
+        for (std::size_t i = 0; i < in.size(); ++i) {
+            parts[static_cast<std::size_t>(labels.group(in.labels[i]))].push_back(in.points[i],
+                                                                                  in.labels[i]);
         }
         LabelledCloud out;
         for (std::size_t g = 0; g < num_groups; ++g) {
@@ -76,6 +77,17 @@ class ClassWiseVoxelDownsample {
     const Setting &setting() const { return setting_; }
 
   private:
+    template <class Labels>
+    static std::size_t checkedGroup(const Labels &labels, Label label, std::size_t num_groups) {
+        const int g = labels.group(label);
+        if (g < 0 || static_cast<std::size_t>(g) >= num_groups) {
+            throw std::out_of_range("class_wise_voxel_downsample.hpp: label " +
+                                    std::to_string(label) + " is in group " + std::to_string(g) +
+                                    ", outside [0, " + std::to_string(num_groups) + ")");
+        }
+        return static_cast<std::size_t>(g);
+    }
+
     Setting setting_;
 };
 

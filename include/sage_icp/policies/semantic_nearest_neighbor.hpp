@@ -35,6 +35,7 @@ class SemanticNearestNeighbor {
                                         std::to_string(gamma0_) + ", must be in (0, 1]");
         }
         gamma0_squared_ = gamma0_ * gamma0_;
+        inverse_gamma0_squared_ = 1.0 / gamma0_squared_;
     }
 
     /// gamma of eq. 3 for a source label and a map label.
@@ -48,20 +49,23 @@ class SemanticNearestNeighbor {
               Label label,
               double max_distance,
               Eigen::Vector3d &match) const {
-        // Compare gamma^2 |p - q|^2: the same order as gamma |p - q| without a square root. The
-        // label test is branch-free (bitwise |) so that mixed labels do not stall the loop.
-        double best_se2 = std::numeric_limits<double>::max();
-        double best_d2 = std::numeric_limits<double>::max();
+        // Compare gamma^2 |p - q|^2: the same order as gamma |p - q| without a square root.
+        // A candidate at plain squared distance d2 has gamma^2 d2 >= gamma0^2 d2, so none at or
+        // beyond best_se2 / gamma0^2 can win: that is the pruning bound handed back to the map
+        // (voxel_store.hpp), and it leaves the choice, ties included, exactly as without it.
+        double best_se2 = std::numeric_limits<double>::infinity();
+        double best_d2 = std::numeric_limits<double>::infinity();
         const bool source_unlabeled = label == 0;
         map.forEachCandidate(p, [&](const Eigen::Vector3d &q, Label l) {
             const double d2 = (q - p).squaredNorm();
             const bool same = (l == label) | (l == 0) | source_unlabeled;
-            const double se2 = d2 * (same ? gamma0_squared_ : 1.0);
+            const double se2 = same ? gamma0_squared_ * d2 : d2;
             if (se2 < best_se2) {
                 best_se2 = se2;
                 best_d2 = d2;
                 match = q;
             }
+            return best_se2 * inverse_gamma0_squared_;
         });
         return best_d2 < max_distance * max_distance;
     }
@@ -71,6 +75,7 @@ class SemanticNearestNeighbor {
   private:
     double gamma0_;
     double gamma0_squared_;
+    double inverse_gamma0_squared_;
 };
 
 }  // namespace sage_icp
