@@ -100,8 +100,8 @@ TEST_CASE("presets: SageICP<PointT> defaults to the full pipeline with the kitti
 TEST_CASE("presets: the full pipeline's poses do not depend on the thread count", "[presets]") {
     using sage_icp::test::LabelledPoint;
     auto scene = sage_icp::test::syntheticScene(8, 2);
-    std::vector<std::vector<Eigen::Isometry3d>> poses(2);
-    for (int threads : {1, 2}) {
+    std::vector<std::vector<Eigen::Isometry3d>> poses(3);
+    for (int threads : {1, 2, 4}) {
         sage_icp::visitConfiguration<LabelledPoint>(
             "sage", {100.0, 0.0, false, threads}, [&](auto &p) {
                 for (int i = 0; i < 4; ++i) {
@@ -111,12 +111,13 @@ TEST_CASE("presets: the full pipeline's poses do not depend on the thread count"
                     for (auto &q : frame) {
                         if (q.label == 10) q.x += static_cast<float>(0.5 * i);
                     }
-                    poses[threads - 1].push_back(p.registerFrame(frame).pose);
+                    poses[threads == 4 ? 2 : threads - 1].push_back(p.registerFrame(frame).pose);
                 }
             });
     }
     for (std::size_t i = 0; i < poses[0].size(); ++i) {
-        CHECK(poses[0][i].matrix() == poses[1][i].matrix());
+        CHECK(poses[0][i].matrix() == poses[1][i].matrix());  // bit-identical, 1 / 2 / 4 threads
+        CHECK(poses[0][i].matrix() == poses[2][i].matrix());
     }
     CHECK((poses[0].back().translation() - Eigen::Vector3d(1.5, 0.15, 0.0)).norm() < 0.05);
 }

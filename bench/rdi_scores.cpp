@@ -1,0 +1,85 @@
+// rdi_scores SEQUENCE_DIR [--labels DIR] [--frames N] [--max-range M]
+//
+// Scores RDI (dynamic_instance_removal.hpp) against the ground-truth moving ids of a labelled
+// sequence (a simulator sequence, or SemanticKITTI): per point, "positive" = removed by RDI,
+// "moving" = ground-truth id 252-259. Labels are read from `labels/` (ground truth, the default) or
+// DIR (e.g. labels_uniform_20: RDI then sees noisy labels, the score still uses the ground truth).
+// Prints precision = |removed and moving| / |removed|, recall = |removed and moving| / |moving|,
+// and the share of static (parked, stopped) vehicle points kept, summed over all frames:
+//   rdi precision=<f> recall=<f> parked_kept=<f> moving_points=<n> parked_points=<n> frames=<n>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "sage_icp/dynamic_instance_removal.hpp"
+#include "sage_icp/io/kitti_sequence.hpp"
+#include "sage_icp/policies/semantic_kitti_labels.hpp"
+
+int main(int argc, char **argv) {
+    if (argc < 2) {
+        std::fprintf(
+            stderr, "usage: rdi_scores SEQUENCE_DIR [--labels DIR] [--frames N] [--max-range M]\n");
+        return 2;
+    }
+    std::string label_dir = "labels";
+    std::size_t frames = static_cast<std::size_t>(-1);
+    double max_range = 100.0;
+    for (int i = 2; i + 1 < argc; i += 2) {
+        const std::string flag = argv[i];
+        if (flag == "--labels") {
+            label_dir = argv[i + 1];
+        } else if (flag == "--frames") {
+            frames = std::strtoul(argv[i + 1], nullptr, 10);
+        } else if (flag == "--max-range") {
+            max_range = std::strtod(argv[i + 1], nullptr);
+        } else {
+            std::fprintf(stderr, "rdi_scores: unknown option %s\n", flag.c_str());
+            return 2;
+        }
+    }
+    try {
+        const sage_icp::io::KittiSequence seq(argv[1]);
+        const sage_icp::SemanticKittiLabels policy;
+        const sage_icp::DynamicRemovalSetting setting;
+        const std::size_t n = std::min(frames, seq.size());
+        std::size_t tp = 0, removed = 0, moving = 0, parked = 0, parked_kept = 0;
+        for (std::size_t f = 0; f < n; ++f) {
+            const auto scan = seq.scan(f);
+            const auto truth = seq.labels(f, "labels");
+            const auto seen = label_dir == "labels" ? truth : seq.labels(f, label_dir);
+            sage_icp::LabelledCloud cloud;
+            std::vector<bool> is_moving, is_static_vehicle;
+            for (std::size_t i = 0; i < scan.size(); ++i) {
+                const Eigen::Vector3d p(scan[i].x, scan[i].y, scan[i].z);
+                const double range = p.norm();
+                if (!(range < max_range) || !p.allFinite()) continue;
+                const sage_icp::Label label = policy.classify(seen[i], range);
+                if (label == sage_icp::kDropPoint) continue;
+                cloud.push_back(p, label);
+                const std::uint32_t id = truth[i] & 0xFFFFu;
+                is_moving.push_back(id >= 252 && id <= 259);
+                const sage_icp::Label true_class = policy.classify(truth[i], 0.0);
+                is_static_vehicle.push_back(!is_moving.back() && policy.isDynamic(true_class));
+            }
+            const auto result = sage_icp::detectDynamicInstances(cloud, policy, setting);
+            for (std::size_t i = 0; i < cloud.size(); ++i) {
+                removed += result.removed[i];
+                moving += is_moving[i];
+                tp += result.removed[i] && is_moving[i];
+                parked += is_static_vehicle[i];
+                parked_kept += is_static_vehicle[i] && !result.removed[i];
+            }
+        }
+        const auto ratio = [](std::size_t a, std::size_t b) {
+            return b == 0 ? std::nan("") : static_cast<double>(a) / static_cast<double>(b);
+        };
+        std::printf(
+            "rdi precision=%.4f recall=%.4f parked_kept=%.4f moving_points=%zu parked_points=%zu "
+            "frames=%zu\n",
+            ratio(tp, removed), ratio(tp, moving), ratio(parked_kept, parked), moving, parked, n);
+    } catch (const std::exception &e) {
+        std::fprintf(stderr, "rdi_scores: %s\n", e.what());
+        return 1;
+    }
+    return 0;
+}
