@@ -22,6 +22,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "sage_icp_onnx/range_projection.hpp"
@@ -54,7 +55,9 @@ T parseValue(const std::string &token,
     std::istringstream in(token);
     T value{};
     char extra = 0;
-    if (!(in >> value) || (in >> extra)) {
+    // An istream reads "-1" into an unsigned as 2^32 - 1: a negative id is an error, not a wrap.
+    const bool negative_unsigned = std::is_unsigned_v<T> && token.find('-') != std::string::npos;
+    if (negative_unsigned || !(in >> value) || (in >> extra)) {
         configError(file, line, "'" + key + "': cannot parse '" + token + "'");
     }
     return value;

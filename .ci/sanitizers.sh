@@ -1,0 +1,125 @@
+#!/usr/bin/env bash
+# Sanitizer job: the test suite under AddressSanitizer + UndefinedBehaviorSanitizer, and the
+# parallel (OpenMP) paths under ThreadSanitizer.
+#
+#   .ci/sanitizers.sh            # both
+#   .ci/sanitizers.sh asan       # only ASan + UBSan
+#   .ci/sanitizers.sh tsan       # only TSan
+#
+# asan: GCC (CXX_ASAN, default g++), -fsanitize=address,undefined,float-cast-overflow (GCC leaves
+#       the out-of-range float -> int conversion out of "undefined") -fno-omit-frame-pointer
+#       -fno-sanitize-recover=all (shift-base aside, see below), -O1 -g with assertions on (Eigen's
+#       included), in build-asan.
+#       Runs every ctest test except the packaging ones (-LE packaging), which build consumer
+#       projects and test the install, not the code. LeakSanitizer is on (ASan's default on Linux).
+# tsan: clang++ (CXX_TSAN) with LLVM's libomp (-fopenmp=libomp) and its Archer tool
+#       (libarcher.so, loaded through OMP_TOOL_LIBRARIES), which tells TSan about OpenMP's
+#       barriers and reductions; GCC's libgomp is not instrumented and gives false positives.
+#       -fsanitize=thread -O1 -g in build-tsan. Runs the test cases that exercise the parallel
+#       paths (TSAN_TESTS, Catch tags and the simulator's thread-count test) with OMP_NUM_THREADS
+#       unset: num_threads = 0 means all cores, the determinism tests also use 2 and 4 threads.
+# Warnings are not errors here (SAGE_ICP_WERROR=OFF): GCC 12's -Wmaybe-uninitialized gives false
+# positives inside libstdc++'s <regex> (used by Catch2) under -fsanitize; .ci/run's normal build
+# keeps -Werror.
+# Any sanitizer report fails the run (halt_on_error / -fno-sanitize-recover), except the UBSan
+# suppressions listed below (UBSAN_SUPPRESSIONS, known reports outside the library). Installs the
+# packages it needs with apt-get when missing. The minutes each part took are printed at the end.
+# Measured from empty build dirs on a shared 2-core box (load 3-5): asan 31.5 min wall / 32 min
+# CPU (118 tests, 5-6 min of them), tsan 12 min wall / 10 min CPU; on an idle 2-core runner that
+# is roughly 16-17 and 5-6 min.
+#
+# Environment: BUILD_ASAN, BUILD_TSAN (build dirs), CXX_ASAN, CXX_TSAN, JOBS (default 2),
+#              TSAN_TESTS (Catch test spec), SAGE_ICP_DATA_DIR (as for the test suite).
+set -euo pipefail
+ROOT="$(cd "$(dirname "$0")/.." && pwd)"
+JOBS="${JOBS:-2}"
+WHAT="${1:-all}"
+BUILD_ASAN="${BUILD_ASAN:-$ROOT/build-asan}"
+BUILD_TSAN="${BUILD_TSAN:-$ROOT/build-tsan}"
+TSAN_TESTS="${TSAN_TESTS:-[determinism],[registration],[rdi],[downsample],[pipeline],[avm],[bad_input],[presets],scans are byte-identical for the same arguments and any thread count}"
+COMMON=(-DSAGE_ICP_WERROR=OFF -DSAGE_ICP_BUILD_BENCHMARKS=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo
+        -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g")
+# shift-base is recoverable (halt_on_error=1 still stops at the first report) only so that the
+# suppressions below can apply: UBSan cannot suppress a check compiled as non-recoverable.
+SAN_ASAN="-fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer -fno-sanitize-recover=all -fsanitize-recover=shift-base"
+# Known reports outside the library, in the simulator's grid keys: `int64 << 32` of a negative
+# cell index (simulator/src/layout_common.cpp:16, level_revisits.cpp:26, path.cpp:21 and :90) is
+# undefined before C++20, though GCC and clang define it as the two's-complement shift. Fix
+# there: shift the index as std::uint64_t. Remove a line here once its file is fixed.
+UBSAN_SUPPRESSIONS=(
+    "shift-base:simulator/src/layout_common.cpp"
+    "shift-base:simulator/src/level_revisits.cpp"
+    "shift-base:simulator/src/path.cpp"
+)
+SAN_TSAN="-fsanitize=thread -fno-omit-frame-pointer"
+
+need_packages() {  # apt-get installs those of "$@" that are missing (none: no apt-get at all)
+    local missing=() p
+    for p in "$@"; do
+        dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" ||
+            missing+=("$p")
+    done
+    [ ${#missing[@]} -eq 0 ] && return 0
+    local sudo=""
+    if [ "$(id -u)" != 0 ]; then sudo="sudo"; fi
+    echo "installing ${missing[*]}"
+    $sudo env DEBIAN_FRONTEND=noninteractive apt-get update -qq
+    $sudo env DEBIAN_FRONTEND=noninteractive \
+        apt-get install -y -qq --no-install-recommends "${missing[@]}" > /dev/null
+}
+# The project's build dependencies (as .ci/run), clang with its sanitizer runtimes (Debian:
+# libclang-rt-14-dev, not pulled in by clang with --no-install-recommends) and LLVM's OpenMP
+# runtime with Archer (libomp-dev -> libomp-14-dev).
+need_packages build-essential cmake libeigen3-dev libnanoflann-dev robin-map-dev catch2 \
+    libomp-dev libopencv-dev clang libclang-rt-14-dev
+
+run_asan() {
+    local t0=$SECONDS
+    cmake -S "$ROOT" -B "$BUILD_ASAN" "${COMMON[@]}" -DCMAKE_CXX_COMPILER="${CXX_ASAN:-g++}" \
+        -DCMAKE_CXX_FLAGS="$SAN_ASAN" -DCMAKE_EXE_LINKER_FLAGS="$SAN_ASAN" > /dev/null
+    cmake --build "$BUILD_ASAN" -j"$JOBS"
+    printf '%s\n' "${UBSAN_SUPPRESSIONS[@]}" > "$BUILD_ASAN/ubsan.supp"
+    ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=1:strict_init_order=1:check_initialization_order=1" \
+    UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$BUILD_ASAN/ubsan.supp" \
+        ctest --test-dir "$BUILD_ASAN" -LE packaging -j"$JOBS" --output-on-failure
+    ASAN_MINUTES=$(( (SECONDS - t0 + 59) / 60 ))
+}
+
+run_tsan() {
+    local t0=$SECONDS
+    local cxx="${CXX_TSAN:-clang++}"
+    local libdir
+    libdir="$("$cxx" -print-resource-dir)/../.."  # e.g. /usr/lib/llvm-14/lib
+    local omp="$libdir/libomp.so" archer="$libdir/libarcher.so"
+    for f in "$omp" "$archer"; do
+        [ -f "$f" ] || { echo "tsan: $f not found (install libomp-dev for $cxx)" >&2; exit 1; }
+    done
+    cmake -S "$ROOT" -B "$BUILD_TSAN" "${COMMON[@]}" -DCMAKE_CXX_COMPILER="$cxx" \
+        -DCMAKE_CXX_FLAGS="$SAN_TSAN" -DCMAKE_EXE_LINKER_FLAGS="$SAN_TSAN" \
+        -DOpenMP_CXX_FLAGS="-fopenmp=libomp" -DOpenMP_CXX_LIB_NAMES=omp \
+        -DOpenMP_omp_LIBRARY="$omp" -DSAGE_ICP_BUILD_EXAMPLES=OFF > /dev/null
+    cmake --build "$BUILD_TSAN" -j"$JOBS" --target sage_icp_tests
+    local exe="$BUILD_TSAN/tests/sage_icp_tests"
+    ldd "$exe" | grep -q libomp ||
+        { echo "tsan: $exe is not linked to libomp: nothing parallel would be checked" >&2; exit 1; }
+    # Archer prints "Archer detected OpenMP application with TSan" when it is active; require it.
+    set +e
+    OMP_TOOL_LIBRARIES="$archer" ARCHER_OPTIONS="verbose=1" \
+    TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:ignore_noninstrumented_modules=1" \
+        "$exe" "$TSAN_TESTS" --durations yes 2>&1 |
+        tee "$BUILD_TSAN/tsan.log"
+    local rc=${PIPESTATUS[0]}
+    set -e
+    grep -q "Archer detected OpenMP application" "$BUILD_TSAN/tsan.log" ||
+        { echo "tsan: Archer did not load: OpenMP synchronisation would be unknown to TSan" >&2; exit 1; }
+    [ "$rc" -eq 0 ] || { echo "tsan: FAILED (rc $rc)" >&2; exit "$rc"; }
+    TSAN_MINUTES=$(( (SECONDS - t0 + 59) / 60 ))
+}
+
+case "$WHAT" in
+    asan) run_asan ;;
+    tsan) run_tsan ;;
+    all) run_asan; run_tsan ;;
+    *) echo "usage: $0 [asan|tsan|all]" >&2; exit 2 ;;
+esac
+echo "sanitizers: $WHAT passed (asan ${ASAN_MINUTES:-skipped} min, tsan ${TSAN_MINUTES:-skipped} min)"
