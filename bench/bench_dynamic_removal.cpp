@@ -70,19 +70,8 @@ void BM_StaticNeighbourhoodBuild(benchmark::State &state) {
     state.counters["tree_points"] = static_cast<double>(tree_points);
 }
 
-struct Adaptor {
-    const std::vector<Eigen::Vector3d> &points;
-    std::size_t kdtree_get_point_count() const { return points.size(); }
-    double kdtree_get_pt(std::uint32_t i, std::size_t d) const { return points[i][d]; }
-    template <class BBox>
-    bool kdtree_get_bbox(BBox &) const {
-        return false;
-    }
-};
-using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Adaptor>,
-                                                 Adaptor,
-                                                 3,
-                                                 std::uint32_t>;
+using Adaptor = sage_icp::detail::PointVectorAdaptor;  // the tree RDI builds
+using Tree = sage_icp::detail::PointVectorTree;
 
 /// N static (non-zero, non-vehicle) points of the sized scans, in scan order.
 const std::vector<Eigen::Vector3d> &staticPoints(std::size_t n) {

@@ -95,13 +95,7 @@ const LabelledCloud &preprocessedScan(std::size_t i) {
     return it->second;
 }
 
-inline LabelledCloud transformed(const LabelledCloud &cloud, const Eigen::Isometry3d &T) {
-    LabelledCloud out;
-    out.labels = cloud.labels;
-    out.points.resize(cloud.size());
-    for (std::size_t i = 0; i < cloud.size(); ++i) out.points[i] = T * cloud.points[i];
-    return out;
-}
+using sage_icp::transformed;
 
 /// Frame i preprocessed with SemanticKittiLabels, in the world frame.
 inline const LabelledCloud &worldScan(std::size_t i) {

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -33,5 +34,14 @@ struct LabelledCloud {
         labels.clear();
     }
 };
+
+/// The cloud moved by T, labels unchanged.
+inline LabelledCloud transformed(const LabelledCloud &cloud, const Eigen::Isometry3d &T) {
+    LabelledCloud out;
+    out.labels = cloud.labels;
+    out.points.resize(cloud.size());
+    for (std::size_t i = 0; i < cloud.size(); ++i) out.points[i] = T * cloud.points[i];
+    return out;
+}
 
 }  // namespace sage_icp

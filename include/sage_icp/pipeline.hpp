@@ -277,14 +277,6 @@ class SageICP {
         return FrameStatus::kOk;
     }
 
-    static LabelledCloud transformed(const LabelledCloud &cloud, const Eigen::Isometry3d &T) {
-        LabelledCloud out;
-        out.labels = cloud.labels;
-        out.points.resize(cloud.size());
-        for (std::size_t i = 0; i < cloud.size(); ++i) out.points[i] = T * cloud.points[i];
-        return out;
-    }
-
     Config config_;
     LabelPolicy labels_;
     DownsamplePolicy downsample_;

@@ -19,6 +19,23 @@
 
 namespace sage_icp::detail {
 
+/// nanoflann adaptor over a point vector, and the k-d tree RDI searches (bench_dynamic_removal
+/// times its build).
+struct PointVectorAdaptor {
+    const std::vector<Eigen::Vector3d> &points;
+    std::size_t kdtree_get_point_count() const { return points.size(); }
+    double kdtree_get_pt(std::uint32_t i, std::size_t d) const { return points[i][d]; }
+    template <class BBox>
+    bool kdtree_get_bbox(BBox &) const {
+        return false;
+    }
+};
+using PointVectorTree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PointVectorAdaptor>,
+                                        PointVectorAdaptor,
+                                        3,
+                                        std::uint32_t>;
+
 class StaticNeighbourhood {
   public:
     /// Static points: non-zero labels that are not dynamic. `max_radius` bounds every later query.
@@ -44,7 +61,8 @@ class StaticNeighbourhood {
             points_.push_back(cloud.points[i]);
             landmark_.push_back(labels.isLandmark(l) ? 1 : 0);
         }
-        tree_ = std::make_unique<Tree>(3, adaptor_, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+        tree_ = std::make_unique<PointVectorTree>(3, adaptor_,
+                                                  nanoflann::KDTreeSingleIndexAdaptorParams(10));
     }
 
     std::size_t size() const { return points_.size(); }
@@ -77,20 +95,6 @@ class StaticNeighbourhood {
     }
 
   private:
-    struct Adaptor {
-        const std::vector<Eigen::Vector3d> &points;
-        std::size_t kdtree_get_point_count() const { return points.size(); }
-        double kdtree_get_pt(std::uint32_t i, std::size_t d) const { return points[i][d]; }
-        template <class BBox>
-        bool kdtree_get_bbox(BBox &) const {
-            return false;
-        }
-    };
-    using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Adaptor>,
-                                                     Adaptor,
-                                                     3,
-                                                     std::uint32_t>;
-
     // nanoflann result sets (radius search with a callback): distances are squared.
     struct UniqueHits {
         double radius2;
@@ -133,8 +137,8 @@ class StaticNeighbourhood {
     double max_radius_;
     std::vector<Eigen::Vector3d> points_;
     std::vector<std::uint8_t> landmark_;
-    Adaptor adaptor_;
-    std::unique_ptr<Tree> tree_;
+    PointVectorAdaptor adaptor_;
+    std::unique_ptr<PointVectorTree> tree_;
 };
 
 }  // namespace sage_icp::detail
