@@ -8,10 +8,11 @@
 #
 # asan: GCC (CXX_ASAN, default g++), -fsanitize=address,undefined,float-cast-overflow (GCC leaves
 #       the out-of-range float -> int conversion out of "undefined") -fno-omit-frame-pointer
-#       -fno-sanitize-recover=all (shift-base aside, see below), -O1 -g with assertions on (Eigen's
+#       -fno-sanitize-recover=all, -O1 -g with assertions on (Eigen's
 #       included), in build-asan.
-#       Runs every ctest test except the packaging ones (-LE packaging), which build consumer
-#       projects and test the install, not the code. LeakSanitizer is on (ASan's default on Linux).
+#       Runs every ctest test except the packaging ones, which build consumer projects and test
+#       the install, not the code, and the long odometry runs (-LE "packaging|long"), whose code
+#       the shorter tests cover. LeakSanitizer is on (ASan's default on Linux).
 # tsan: clang++ (CXX_TSAN) with LLVM's libomp (-fopenmp=libomp) and its Archer tool
 #       (libarcher.so, loaded through OMP_TOOL_LIBRARIES), which tells TSan about OpenMP's
 #       barriers and reductions; GCC's libgomp is not instrumented and gives false positives.
@@ -21,9 +22,9 @@
 # Warnings are not errors here (SAGE_ICP_WERROR=OFF): GCC 12's -Wmaybe-uninitialized gives false
 # positives inside libstdc++'s <regex> (used by Catch2) under -fsanitize; .ci/run's normal build
 # keeps -Werror.
-# Any sanitizer report fails the run (halt_on_error / -fno-sanitize-recover), except the UBSan
-# suppressions listed below (UBSAN_SUPPRESSIONS, known reports outside the library). Installs the
-# packages it needs with apt-get when missing. The minutes each part took are printed at the end.
+# Any sanitizer report fails the run (halt_on_error / -fno-sanitize-recover); there are no
+# suppressions. Installs the packages it needs with apt-get when missing. The minutes each part
+# took are printed at the end.
 # Measured from empty build dirs on a shared 2-core box (load 3-5): asan 31.5 min wall / 32 min
 # CPU (118 tests, 5-6 min of them), tsan 12 min wall / 10 min CPU; on an idle 2-core runner that
 # is roughly 16-17 and 5-6 min.
@@ -39,18 +40,7 @@ BUILD_TSAN="${BUILD_TSAN:-$ROOT/build-tsan}"
 TSAN_TESTS="${TSAN_TESTS:-[determinism],[registration],[rdi],[downsample],[pipeline],[avm],[bad_input],[presets],scans are byte-identical for the same arguments and any thread count}"
 COMMON=(-DSAGE_ICP_WERROR=OFF -DSAGE_ICP_BUILD_BENCHMARKS=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo
         -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g")
-# shift-base is recoverable (halt_on_error=1 still stops at the first report) only so that the
-# suppressions below can apply: UBSan cannot suppress a check compiled as non-recoverable.
-SAN_ASAN="-fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer -fno-sanitize-recover=all -fsanitize-recover=shift-base"
-# Known reports outside the library, in the simulator's grid keys: `int64 << 32` of a negative
-# cell index (simulator/src/layout_common.cpp:16, level_revisits.cpp:26, path.cpp:21 and :90) is
-# undefined before C++20, though GCC and clang define it as the two's-complement shift. Fix
-# there: shift the index as std::uint64_t. Remove a line here once its file is fixed.
-UBSAN_SUPPRESSIONS=(
-    "shift-base:simulator/src/layout_common.cpp"
-    "shift-base:simulator/src/level_revisits.cpp"
-    "shift-base:simulator/src/path.cpp"
-)
+SAN_ASAN="-fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer -fno-sanitize-recover=all"
 SAN_TSAN="-fsanitize=thread -fno-omit-frame-pointer"
 
 need_packages() {  # apt-get installs those of "$@" that are missing (none: no apt-get at all)
@@ -78,10 +68,9 @@ run_asan() {
     cmake -S "$ROOT" -B "$BUILD_ASAN" "${COMMON[@]}" -DCMAKE_CXX_COMPILER="${CXX_ASAN:-g++}" \
         -DCMAKE_CXX_FLAGS="$SAN_ASAN" -DCMAKE_EXE_LINKER_FLAGS="$SAN_ASAN" > /dev/null
     cmake --build "$BUILD_ASAN" -j"$JOBS"
-    printf '%s\n' "${UBSAN_SUPPRESSIONS[@]}" > "$BUILD_ASAN/ubsan.supp"
     ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=1:strict_init_order=1:check_initialization_order=1" \
-    UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$BUILD_ASAN/ubsan.supp" \
-        ctest --test-dir "$BUILD_ASAN" -LE packaging -j"$JOBS" --output-on-failure
+    UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
+        ctest --test-dir "$BUILD_ASAN" -LE "packaging|long" -j"$JOBS" --output-on-failure
     ASAN_MINUTES=$(( (SECONDS - t0 + 59) / 60 ))
 }
 

@@ -21,7 +21,7 @@ namespace {
 template <class Downsample>
 void downsample(benchmark::State &state, double scale) {
     const auto n = static_cast<std::size_t>(state.range(0));
-    const Downsample policy;
+    Downsample policy;
     const sage_icp::SemanticKittiLabels labels;
     // The 1.5 pass runs on the 0.5 pass's output: its N (and items) is that output's size.
     static std::map<std::size_t, sage_icp::LabelledCloud> halves;
@@ -33,12 +33,13 @@ void downsample(benchmark::State &state, double scale) {
         }
         input = &it->second;
     }
-    std::size_t kept = 0;
+    // As in the pipeline: one policy and one output cloud for every call (their memory is reused).
+    sage_icp::LabelledCloud out;
     for (auto _ : state) {
-        const sage_icp::LabelledCloud out = policy.apply(*input, scale, sb::kVoxelSize, labels);
-        kept = out.size();
+        policy.apply(*input, scale, sb::kVoxelSize, labels, out);
         benchmark::DoNotOptimize(out.points.data());
     }
+    const std::size_t kept = out.size();
     state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(input->size()));
     state.SetComplexityN(static_cast<std::int64_t>(input->size()));
     state.counters["input"] = static_cast<double>(input->size());

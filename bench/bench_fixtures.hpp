@@ -175,7 +175,7 @@ const LabelledCloud &mapFrame(std::size_t i) {
                 detectDynamicInstances(cloud, labels, DynamicRemovalSetting());
             cloud = withoutRemoved(cloud, rdi.removed);
         }
-        const typename C::Downsample downsample;
+        typename C::Downsample downsample;
         it = cache.emplace(i, downsample.apply(cloud, 0.5, kVoxelSize, labels)).first;
     }
     return it->second;
@@ -187,7 +187,7 @@ const LabelledCloud &sourceFrame(std::size_t i) {
     static std::map<std::size_t, LabelledCloud> cache;
     auto it = cache.find(i);
     if (it == cache.end()) {
-        const typename C::Downsample downsample;
+        typename C::Downsample downsample;
         it =
             cache
                 .emplace(i, downsample.apply(mapFrame<C>(i), 1.5, kVoxelSize, typename C::Labels()))

@@ -33,6 +33,7 @@ NOISE = ["uniform:0.1", "uniform:0.2", "uniform:0.3", "confusion"]
 # label-noise sweep (every noise model) on `sage`. kiss ignores labels: one run per sequence.
 ABLATION_LABELS = ["gt", "labels_uniform_20"]
 COLUMNS = 1024
+SPEED_BEGIN, SPEED_END = "<!-- speed:begin -->", "<!-- speed:end -->"  # bench/run_speed.py
 
 
 def noise_dir(spec):
@@ -196,7 +197,14 @@ def write(args, results, started, extra):
             lines.append(f"| {config} | {labels} | {r['t_err']:.3f} | {r['r_err']:.3f} | {r['final']:.2f} | "
                          f"{r['median_ms']:.2f} | {r['p95_ms']:.2f} | {r['rss_mb']:.0f} |")
         lines.append("")
-    args.output.write_text("\n".join(lines + extra))
+    # Keep the speed section that bench/run_speed.py maintains in the same file.
+    speed = []
+    if args.output.exists():
+        old = args.output.read_text()
+        if SPEED_BEGIN in old and SPEED_END in old:
+            speed = ["", SPEED_BEGIN + old.split(SPEED_BEGIN, 1)[1].split(SPEED_END, 1)[0] +
+                     SPEED_END, ""]
+    args.output.write_text("\n".join(lines + extra + speed))
     print(f"wrote {args.output}")
 
 

@@ -150,7 +150,7 @@ int main(int argc, char **argv) {
                 "--labels onnx:DIR needs the OpenCV segmenter example (not built)");
 #endif
         }
-        sage_icp::StageTimes stages;
+        std::vector<sage_icp::StageTimes> stage_times;
         std::vector<double> iterations;
         std::map<std::string, std::size_t> statuses;
         std::vector<double> overlap, information;
@@ -182,11 +182,7 @@ int main(int argc, char **argv) {
                         overlap.push_back(r.alignment.overlap);
                         information.push_back(r.alignment.information(0));
                     }
-                    stages.preprocess += r.times.preprocess / n;
-                    stages.dynamic_removal += r.times.dynamic_removal / n;
-                    stages.downsample += r.times.downsample / n;
-                    stages.registration += r.times.registration / n;
-                    stages.map_update += r.times.map_update / n;
+                    stage_times.push_back(r.times);
                     progress(i + 1, n);
                 }
             });
@@ -195,11 +191,28 @@ int main(int argc, char **argv) {
             opt.output, camera ? sage_icp::io::toCameraFrame(poses, seq.Tr()) : poses);
         std::printf("config=%s labels=%s poses=%s frame=%s\n", opt.config.c_str(), labels.c_str(),
                     opt.output.c_str(), camera ? "camera" : "lidar");
+        // Per stage over all frames: the mean (the paper's Table II) and the median (the first
+        // frames, which build the map, weigh heavily in the mean of a short sequence).
+        const auto stage = [&](double sage_icp::StageTimes::*member) {
+            std::vector<double> v;
+            for (const auto &t : stage_times) v.push_back(t.*member);
+            return std::make_pair(std::accumulate(v.begin(), v.end(), 0.0) /
+                                      static_cast<double>(std::max<std::size_t>(1, v.size())),
+                                  percentile(v, 0.5));
+        };
+        const auto pre = stage(&sage_icp::StageTimes::preprocess);
+        const auto rdi = stage(&sage_icp::StageTimes::dynamic_removal);
+        const auto down = stage(&sage_icp::StageTimes::downsample);
+        const auto reg = stage(&sage_icp::StageTimes::registration);
+        const auto map = stage(&sage_icp::StageTimes::map_update);
         std::printf(
             "stages_mean_ms preprocess=%.3f dynamic_removal=%.3f downsample=%.3f registration=%.3f "
             "map_update=%.3f\n",
-            stages.preprocess, stages.dynamic_removal, stages.downsample, stages.registration,
-            stages.map_update);
+            pre.first, rdi.first, down.first, reg.first, map.first);
+        std::printf(
+            "stages_median_ms preprocess=%.3f dynamic_removal=%.3f downsample=%.3f "
+            "registration=%.3f map_update=%.3f\n",
+            pre.second, rdi.second, down.second, reg.second, map.second);
         std::printf("icp_iterations mean=%.2f median=%.0f p95=%.0f max=%.0f\n",
                     std::accumulate(iterations.begin(), iterations.end(), 0.0) /
                         static_cast<double>(std::max<std::size_t>(1, iterations.size())),

@@ -20,7 +20,11 @@ target_compile_definitions(sage_icp_tests PRIVATE
   SAGE_ICP_DEFAULT_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
   SAGE_ICP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SAGE_ICP_BINARY_DIR="${PROJECT_BINARY_DIR}")
-catch_discover_tests(sage_icp_tests WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+catch_discover_tests(sage_icp_tests TEST_SPEC "~[long]" WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+# Long odometry runs (Catch tag [long]) carry the ctest label `long`, so that the sanitizer job,
+# where they would take many times their normal minute or two, can leave them out (-LE long).
+catch_discover_tests(sage_icp_tests TEST_SPEC "[long]" WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+  PROPERTIES LABELS long)
 
 # Packaging: a consumer against the installed package, and one vendoring this checkout.
 add_test(NAME packaging.find_package

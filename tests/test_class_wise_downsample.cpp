@@ -39,7 +39,7 @@ TEST_CASE("ClassWiseVoxelDownsample: one point per voxel of each group's own siz
           "[downsample]") {
     const SemanticKittiLabels labels;
     const LabelledCloud in = randomCloud(20000, {40, 70, 80, 10, 50, 0}, 1);
-    const ClassWiseVoxelDownsample ds;  // Table I KITTI sizes
+    ClassWiseVoxelDownsample ds;  // Table I KITTI sizes
     const std::vector<double> sizes = ds.setting().voxel_sizes;
     for (double scale : {0.5, 1.5}) {
         const LabelledCloud out = ds.apply(in, scale, 1.0, labels);
@@ -78,8 +78,8 @@ TEST_CASE("ClassWiseVoxelDownsample: a single group at v equals UniformVoxelDown
     const LabelledCloud in = randomCloud(5000, {0}, 2);
     ClassWiseVoxelDownsample::Setting s;
     s.voxel_sizes = {};
-    const ClassWiseVoxelDownsample classwise(s);
-    const UniformVoxelDownsample uniform;
+    ClassWiseVoxelDownsample classwise(s);
+    UniformVoxelDownsample uniform;
     for (double scale : {0.5, 1.5}) {
         const LabelledCloud a = classwise.apply(in, scale, 0.8, ignore);
         const LabelledCloud b = uniform.apply(in, scale, 0.8, ignore);
@@ -103,7 +103,7 @@ TEST_CASE("ClassWiseVoxelDownsample: a pole inside building voxels survives", "[
     const LabelledCloud uniform_frame = UniformVoxelDownsample().apply(in, 0.5, 1.0, labels);
     const LabelledCloud uniform_source =
         UniformVoxelDownsample().apply(uniform_frame, 1.5, 1.0, labels);
-    const ClassWiseVoxelDownsample classwise;
+    ClassWiseVoxelDownsample classwise;
     const LabelledCloud frame = classwise.apply(in, 0.5, 1.0, labels);
     const LabelledCloud source = classwise.apply(frame, 1.5, 1.0, labels);
     CHECK(poles(uniform_source) == 0);
@@ -112,12 +112,46 @@ TEST_CASE("ClassWiseVoxelDownsample: a pole inside building voxels survives", "[
     CHECK(poles(source) == 4);
 }
 
+TEST_CASE("Downsampling reuses its tables without changing a result", "[downsample]") {
+    // The policies keep their hash tables and output memory between calls; a table is reused only
+    // when it has the layout a fresh one would have, so a long-lived policy must give exactly what
+    // a new one gives, call after call, whatever the input sizes.
+    const SemanticKittiLabels labels;
+    const std::vector<sage_icp::Label> classes = {0, 40, 50, 70, 80, 81, 10};
+    ClassWiseVoxelDownsample classwise;
+    UniformVoxelDownsample uniform;
+    LabelledCloud out_c, out_u;
+    for (const std::size_t n : {5000u, 5000u, 120u, 70000u, 4999u, 0u, 65537u, 5000u}) {
+        const LabelledCloud in = randomCloud(n, classes, n + 7);
+        for (const double scale : {0.5, 1.5}) {
+            classwise.apply(in, scale, 1.0, labels, out_c);
+            uniform.apply(in, scale, 1.0, labels, out_u);
+            const LabelledCloud fresh_c = ClassWiseVoxelDownsample().apply(in, scale, 1.0, labels);
+            const LabelledCloud fresh_u = UniformVoxelDownsample().apply(in, scale, 1.0, labels);
+            INFO("n = " << n << ", scale " << scale);
+            CHECK(out_c.points == fresh_c.points);
+            CHECK(out_c.labels == fresh_c.labels);
+            CHECK(out_u.points == fresh_u.points);
+            CHECK(out_u.labels == fresh_u.labels);
+        }
+    }
+    // A table of the right size is handed out again (not reallocated) for the same count.
+    sage_icp::detail::FirstPointGrids grids;
+    for (const std::size_t n : {1u, 100u, 4096u, 120000u}) {
+        const auto *first = &grids.acquire(n);
+        CHECK(&grids.acquire(n) == first);
+        sage_icp::detail::FirstPointGrids::Grid fresh;
+        fresh.reserve(n);
+        CHECK(first->bucket_count() == fresh.bucket_count());
+    }
+}
+
 TEST_CASE("ClassWiseVoxelDownsample: bad voxel sizes are refused", "[downsample]") {
     ClassWiseVoxelDownsample::Setting s;
     s.voxel_sizes = {0.6, 0.0, 0.8, 0.6, 1.0, 1.0};
     CHECK_THROWS_WITH(ClassWiseVoxelDownsample(s), Catch::Contains("group 1"));
     s.voxel_sizes = {0.6, 0.9};
-    const ClassWiseVoxelDownsample two(s);
+    ClassWiseVoxelDownsample two(s);
     const LabelledCloud in = randomCloud(10, {40}, 4);
     CHECK_THROWS_WITH(two.apply(in, 0.5, 1.0, SemanticKittiLabels()),
                       Catch::Contains("2 voxel sizes for a label policy with 6 groups"));
@@ -135,7 +169,7 @@ struct Survival {
 };
 
 template <class Downsample>
-LabelledCloud twoPasses(const Downsample &ds, const LabelledCloud &cloud) {
+LabelledCloud twoPasses(Downsample ds, const LabelledCloud &cloud) {
     const SemanticKittiLabels labels;
     return ds.apply(ds.apply(cloud, 0.5, 1.0, labels), 1.5, 1.0, labels);
 }

@@ -1,9 +1,13 @@
 // Properties of the geometric building blocks: SE(3) maps, voxel indexing, the adaptive threshold
 // and the KISS-ICP voxel map.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <random>
+#include <set>
+#include <tuple>
 
 #include "sage_icp/adaptive_threshold.hpp"
+#include "sage_icp/detail/spatial_order.hpp"
 #include "sage_icp/policies/ignore_labels.hpp"
 #include "sage_icp/policies/voxel_hash_map.hpp"
 #include "sage_icp/se3.hpp"
@@ -108,4 +112,52 @@ TEST_CASE("KISS voxel map caps points, keeps minimum spacing and drops far voxel
     CHECK(map.voxel(Voxel(0, 0, 0)) != nullptr);   // first point 9.95 m away: kept
     CHECK(map.voxel(Voxel(-1, 0, 0)) == nullptr);  // 10.15 m: erased
     CHECK(map.voxel(Voxel(19, 0, 0)) != nullptr);
+}
+
+TEST_CASE("sortSpatially permutes the cloud and makes every cell contiguous", "[core]") {
+    std::mt19937_64 rng(11);
+    LabelledCloud cloud;
+    for (int i = 0; i < 5000; ++i) {
+        cloud.push_back(
+            Eigen::Vector3d(uniform(rng, -40, 40), uniform(rng, -40, 40), uniform(rng, -3, 3)),
+            static_cast<Label>(i % 7));
+    }
+    cloud.push_back(cloud.points[17], 99);  // a duplicate position: ties keep input order
+    const LabelledCloud original = cloud;
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> keys;
+    LabelledCloud scratch, again = cloud;
+    detail::sortSpatially(cloud, 2.0, keys, scratch);
+    detail::sortSpatially(again, 2.0, keys, scratch);
+    CHECK(cloud.points == again.points);  // deterministic
+    CHECK(cloud.labels == again.labels);
+
+    // The same (point, label) pairs, each once.
+    const auto pairs = [](const LabelledCloud &c) {
+        std::vector<std::tuple<double, double, double, Label>> v;
+        for (std::size_t i = 0; i < c.size(); ++i)
+            v.emplace_back(c.points[i].x(), c.points[i].y(), c.points[i].z(), c.labels[i]);
+        std::sort(v.begin(), v.end());
+        return v;
+    };
+    CHECK(pairs(cloud) == pairs(original));
+
+    // Each 2 m cell's points form one run; the duplicate follows its original.
+    std::set<std::tuple<int, int, int>> finished;
+    std::tuple<int, int, int> current{0, 0, 0};
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+        const Voxel v = toVoxel(cloud.points[i], 2.0);
+        const std::tuple<int, int, int> cell{v.x(), v.y(), v.z()};
+        if (i == 0 || cell != current) {
+            REQUIRE(finished.count(cell) == 0);
+            if (i > 0) finished.insert(current);
+            current = cell;
+        }
+    }
+    std::size_t first = cloud.size(), duplicate = cloud.size();
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+        if (cloud.points[i] != original.points[17]) continue;
+        (cloud.labels[i] == 99 ? duplicate : first) = i;
+    }
+    CHECK(first < duplicate);
+    CHECK(duplicate < cloud.size());
 }

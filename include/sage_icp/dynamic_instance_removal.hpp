@@ -209,18 +209,28 @@ DynamicRemovalResult detectDynamicInstances(const LabelledCloud &cloud,
     return result;
 }
 
-/// The points of `cloud` not flagged in `removed`, in order.
-inline LabelledCloud withoutRemoved(const LabelledCloud &cloud, const std::vector<bool> &removed) {
+/// Erases the points of `cloud` flagged in `removed`, keeping the others in order.
+inline void removeFlagged(LabelledCloud &cloud, const std::vector<bool> &removed) {
     if (removed.size() != cloud.size()) {
         throw std::invalid_argument(
             "dynamic_instance_removal.hpp: " + std::to_string(removed.size()) + " flags for " +
             std::to_string(cloud.size()) + " points");
     }
-    LabelledCloud out;
-    out.reserve(cloud.size());
+    std::size_t kept = 0;
     for (std::size_t i = 0; i < cloud.size(); ++i) {
-        if (!removed[i]) out.push_back(cloud.points[i], cloud.labels[i]);
+        if (removed[i]) continue;
+        cloud.points[kept] = cloud.points[i];
+        cloud.labels[kept] = cloud.labels[i];
+        ++kept;
     }
+    cloud.points.resize(kept);
+    cloud.labels.resize(kept);
+}
+
+/// The points of `cloud` not flagged in `removed`, in order.
+inline LabelledCloud withoutRemoved(const LabelledCloud &cloud, const std::vector<bool> &removed) {
+    LabelledCloud out = cloud;
+    removeFlagged(out, removed);
     return out;
 }
 

@@ -35,12 +35,17 @@ struct LabelledCloud {
     }
 };
 
+/// Replaces `out` with the cloud moved by T, labels unchanged (reuses out's memory).
+inline void transform(const LabelledCloud &cloud, const Eigen::Isometry3d &T, LabelledCloud &out) {
+    out.labels.assign(cloud.labels.begin(), cloud.labels.end());
+    out.points.resize(cloud.size());
+    for (std::size_t i = 0; i < cloud.size(); ++i) out.points[i] = T * cloud.points[i];
+}
+
 /// The cloud moved by T, labels unchanged.
 inline LabelledCloud transformed(const LabelledCloud &cloud, const Eigen::Isometry3d &T) {
     LabelledCloud out;
-    out.labels = cloud.labels;
-    out.points.resize(cloud.size());
-    for (std::size_t i = 0; i < cloud.size(); ++i) out.points[i] = T * cloud.points[i];
+    transform(cloud, T, out);
     return out;
 }
 

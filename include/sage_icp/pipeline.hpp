@@ -18,6 +18,7 @@
 #include "sage_icp/adaptive_threshold.hpp"
 #include "sage_icp/alignment_check.hpp"
 #include "sage_icp/detail/parallel.hpp"
+#include "sage_icp/detail/spatial_order.hpp"
 #include "sage_icp/dynamic_instance_removal.hpp"
 #include "sage_icp/labelled_cloud.hpp"
 #include "sage_icp/policies/adaptive_voxel_map.hpp"
@@ -148,20 +149,23 @@ class SageICP {
         };
         FrameResult result;
         const auto t0 = Clock::now();
-        LabelledCloud cloud = preprocess(points, n, labels, times, last_delta_,
-                                         config_.pipeline.preprocess, labels_, result.preprocess);
+        // The clouds are members only to reuse their memory: nothing survives the frame in them.
+        LabelledCloud &cloud = buffers_.cloud;
+        LabelledCloud &frame = buffers_.frame;
+        LabelledCloud &source = buffers_.source;
+        preprocess(points, n, labels, times, last_delta_, config_.pipeline.preprocess, labels_,
+                   result.preprocess, cloud, buffers_.preprocess, threads_);
         const auto t1 = Clock::now();
         if (runsDynamicRemoval()) {
             result.dynamic =
                 detectDynamicInstances(cloud, labels_, config_.dynamic_removal, threads_);
-            if (result.dynamic.removed_points > 0) {
-                cloud = withoutRemoved(cloud, result.dynamic.removed);
-            }
+            if (result.dynamic.removed_points > 0) removeFlagged(cloud, result.dynamic.removed);
         }
         const auto t1b = Clock::now();
         const double v = config_.pipeline.voxelSize();
-        const LabelledCloud frame = downsample_.apply(cloud, 0.5, v, labels_);
-        const LabelledCloud source = downsample_.apply(frame, 1.5, v, labels_);
+        downsample_.apply(cloud, 0.5, v, labels_, frame);
+        downsample_.apply(frame, 1.5, v, labels_, source);
+        detail::sortSpatially(source, v, buffers_.order, buffers_.scratch);
         const auto t2 = Clock::now();
         result.num_frame_points = frame.size();
         result.num_source_points = source.size();
@@ -188,7 +192,8 @@ class SageICP {
 
         if (!frame.empty()) {
             threshold_.update(prediction.inverse() * pose);
-            map_.update(transformed(frame, pose), pose.translation(), labels_);
+            transform(frame, pose, buffers_.world);
+            map_.update(buffers_.world, pose.translation(), labels_);
         }
         last_delta_ = last_pose_.inverse() * pose;
         last_pose_ = pose;
@@ -277,6 +282,17 @@ class SageICP {
         return FrameStatus::kOk;
     }
 
+    /// Per-frame working memory, kept so that a frame allocates (almost) nothing in steady state.
+    struct FrameBuffers {
+        LabelledCloud cloud;   ///< preprocessed (and RDI-filtered) scan
+        LabelledCloud frame;   ///< 0.5 v downsampled: what enters the map
+        LabelledCloud source;  ///< 1.5 v downsampled, in Z-order (spatial_order.hpp): registered
+        LabelledCloud world;   ///< frame in world coordinates
+        LabelledCloud scratch;
+        std::vector<std::pair<std::uint64_t, std::uint32_t>> order;
+        detail::PreprocessBuffers preprocess;
+    };
+
     Config config_;
     LabelPolicy labels_;
     DownsamplePolicy downsample_;
@@ -286,6 +302,7 @@ class SageICP {
     int threads_;
     Eigen::Isometry3d last_pose_ = Eigen::Isometry3d::Identity();
     Eigen::Isometry3d last_delta_ = Eigen::Isometry3d::Identity();
+    FrameBuffers buffers_;
 };
 
 }  // namespace sage_icp

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include "sage_icp/detail/parallel.hpp"
@@ -49,21 +50,30 @@ inline Eigen::Vector3d correctKittiVerticalAngle(const Eigen::Vector3d &p) {
 namespace detail {
 /// Points per preprocessing block; blocks are concatenated in order, whatever the thread count.
 inline constexpr std::size_t kPreprocessBlock = 8192;
+
+/// Per-block outputs, kept between frames so that preprocessing allocates nothing in steady state.
+struct PreprocessBuffers {
+    std::vector<LabelledCloud> blocks;
+    std::vector<PreprocessStats> stats;
+};
 }  // namespace detail
 
-/// Reads `n` user points through PointTraits. `labels` (optional) overrides the points' own labels;
-/// `times` (optional) overrides their own times. `last_delta` is the previous frame-to-frame
-/// motion, used to deskew every point to the end of the scan (KISS-ICP: exp((t - 1) log(dT)) p).
+/// Reads `n` user points through PointTraits into `out` (replacing its contents). `labels`
+/// (optional) overrides the points' own labels; `times` (optional) overrides their own times.
+/// `last_delta` is the previous frame-to-frame motion, used to deskew every point to the end of
+/// the scan (KISS-ICP: exp((t - 1) log(dT)) p). `buffers` is scratch memory reused across calls.
 template <class PointT, class Labels>
-LabelledCloud preprocess(const PointT *points,
-                         std::size_t n,
-                         const std::uint32_t *labels,
-                         const double *times,
-                         const Eigen::Isometry3d &last_delta,
-                         const PreprocessSetting &setting,
-                         const Labels &label_policy,
-                         PreprocessStats &stats,
-                         int num_threads = 1) {
+void preprocess(const PointT *points,
+                std::size_t n,
+                const std::uint32_t *labels,
+                const double *times,
+                const Eigen::Isometry3d &last_delta,
+                const PreprocessSetting &setting,
+                const Labels &label_policy,
+                PreprocessStats &stats,
+                LabelledCloud &out,
+                detail::PreprocessBuffers &buffers,
+                int num_threads = 1) {
     using Traits = PointTraits<PointT>;
     stats = PreprocessStats{};
     stats.input = n;
@@ -89,13 +99,18 @@ LabelledCloud preprocess(const PointT *points,
     const Vector6d omega = deskew ? se3Log(last_delta) : Vector6d::Zero();
 
     const std::size_t num_blocks = (n + detail::kPreprocessBlock - 1) / detail::kPreprocessBlock;
-    std::vector<LabelledCloud> blocks(num_blocks);
-    std::vector<PreprocessStats> block_stats(num_blocks);
+    auto &blocks = buffers.blocks;
+    auto &block_stats = buffers.stats;
+    blocks.resize(num_blocks);
+    block_stats.resize(num_blocks);
     detail::parallelFor(num_blocks, num_threads, [&](std::size_t b) {
-        LabelledCloud &out = blocks[b];
-        PreprocessStats &st = block_stats[b];
+        // Filled as locals and moved back: neighbouring blocks' vector headers and counters share
+        // cache lines, and writing them in place from two threads would ping-pong those lines.
+        LabelledCloud block = std::move(blocks[b]);
+        PreprocessStats st;
         const std::size_t end = std::min(n, (b + 1) * detail::kPreprocessBlock);
-        out.reserve(end - b * detail::kPreprocessBlock);
+        block.clear();
+        block.reserve(end - b * detail::kPreprocessBlock);
         for (std::size_t i = b * detail::kPreprocessBlock; i < end; ++i) {
             Eigen::Vector3d p = Traits::position(points[i]);
             if (!p.allFinite()) {
@@ -124,11 +139,13 @@ LabelledCloud preprocess(const PointT *points,
                 ++st.label_dropped;
                 continue;
             }
-            out.push_back(p, label);
+            block.push_back(p, label);
         }
+        blocks[b] = std::move(block);
+        block_stats[b] = st;
     });
 
-    LabelledCloud out;
+    out.clear();
     std::size_t total = 0;
     for (const auto &block : blocks) total += block.size();
     out.reserve(total);
@@ -140,6 +157,23 @@ LabelledCloud preprocess(const PointT *points,
         stats.label_dropped += block_stats[b].label_dropped;
     }
     stats.kept = out.size();
+}
+
+/// As above, into a new cloud (allocating every call).
+template <class PointT, class Labels>
+LabelledCloud preprocess(const PointT *points,
+                         std::size_t n,
+                         const std::uint32_t *labels,
+                         const double *times,
+                         const Eigen::Isometry3d &last_delta,
+                         const PreprocessSetting &setting,
+                         const Labels &label_policy,
+                         PreprocessStats &stats,
+                         int num_threads = 1) {
+    LabelledCloud out;
+    detail::PreprocessBuffers buffers;
+    preprocess(points, n, labels, times, last_delta, setting, label_policy, stats, out, buffers,
+               num_threads);
     return out;
 }
 

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 
+#include "grid_key.hpp"
 #include "layout.hpp"
 
 namespace sage_icp::sim::detail {
@@ -13,7 +14,7 @@ constexpr double kOccupancyCell = 0.5;
 std::int64_t occupancyKey(const Eigen::Vector2d &p) {
     const auto ix = static_cast<std::int64_t>(std::floor(p.x() / kOccupancyCell));
     const auto iy = static_cast<std::int64_t>(std::floor(p.y() / kOccupancyCell));
-    return (ix << 32) ^ (iy & 0xFFFFFFFFll);
+    return gridKey(ix, iy);
 }
 }  // namespace
 

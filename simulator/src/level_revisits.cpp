@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <unordered_map>
 
+#include "grid_key.hpp"
+
 namespace sage_icp::sim::detail {
 
 // KITTI's ground truth (GPS/INS) disagrees in height by up to a few metres where a sequence
@@ -23,8 +25,8 @@ void levelRevisits(std::vector<Eigen::Isometry3d> &poses) {
     constexpr double kNear = 5.0, kApart = 60.0, kRamp = 150.0, kCell = 5.0;
     std::unordered_map<std::int64_t, std::vector<std::size_t>> grid;
     const auto key = [](double x, double y) {
-        return (static_cast<std::int64_t>(std::floor(x / kCell)) << 32) ^
-               (static_cast<std::int64_t>(std::floor(y / kCell)) & 0xFFFFFFFFll);
+        return gridKey(static_cast<std::int64_t>(std::floor(x / kCell)),
+                       static_cast<std::int64_t>(std::floor(y / kCell)));
     };
     // For each pose, the nearest earlier pose (by path) that is a revisit of the same place.
     std::vector<std::ptrdiff_t> partner(n, -1);

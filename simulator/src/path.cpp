@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "grid_key.hpp"
+
 namespace sage_icp::sim {
 
 namespace {
@@ -18,7 +20,7 @@ constexpr int kHeightHalfWindow = 6;   // m: road height smoothed over +-6 m
 std::int64_t Path::cellKey(const Eigen::Vector2d &p) {
     const auto ix = static_cast<std::int64_t>(std::floor(p.x() / kGridCell));
     const auto iy = static_cast<std::int64_t>(std::floor(p.y() / kGridCell));
-    return (ix << 32) ^ (iy & 0xFFFFFFFFll);
+    return detail::gridKey(ix, iy);
 }
 
 Path::Path(const std::vector<Eigen::Vector3d> &points, const std::vector<double> &stations) {
@@ -87,7 +89,7 @@ double Path::distanceToPath(const Eigen::Vector2d &p, double cap) const {
     const auto iy = static_cast<std::int64_t>(std::floor(p.y() / kGridCell));
     for (std::int64_t dx = -1; dx <= 1; ++dx) {
         for (std::int64_t dy = -1; dy <= 1; ++dy) {
-            const auto it = grid_.find(((ix + dx) << 32) ^ ((iy + dy) & 0xFFFFFFFFll));
+            const auto it = grid_.find(detail::gridKey(ix + dx, iy + dy));
             if (it == grid_.end()) continue;
             for (const int k : it->second) {
                 // Segment k -> k+1 (the last sample is a point).

@@ -8,16 +8,16 @@
 // order of each voxel of edge scale * S_g is kept, and the group's output follows its grid's
 // iteration order. Groups are emitted in group order (0, 1, ...), so the output is deterministic.
 // With a single group and S_0 = v this is exactly UniformVoxelDownsample. It runs on one thread:
-// the groups are very unequal (road and unlabeled dominate), and on a 120k-point KITTI scan both
-// passes take about 4 ms, against 2 ms for the uniform grid.
+// the groups are very unequal (road and unlabeled dominate).
 #pragma once
 
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "sage_icp/detail/first_point_per_voxel.hpp"
 #include "sage_icp/labelled_cloud.hpp"
-#include "sage_icp/policies/uniform_voxel_downsample.hpp"
 
 namespace sage_icp {
 
@@ -42,35 +42,47 @@ class ClassWiseVoxelDownsample {
         }
     }
 
+    /// Replaces `out` with every group's downsampled points, groups in order.
     template <class Labels>
-    LabelledCloud apply(const LabelledCloud &in,
-                        double scale,
-                        double voxel_size,
-                        const Labels &labels) const {
+    void apply(const LabelledCloud &in,
+               double scale,
+               double voxel_size,
+               const Labels &labels,
+               LabelledCloud &out) {
         const auto num_groups = static_cast<std::size_t>(labels.numGroups());
         if (!setting_.voxel_sizes.empty() && setting_.voxel_sizes.size() != num_groups) {
             throw std::invalid_argument(
                 "class_wise_voxel_downsample.hpp: " + std::to_string(setting_.voxel_sizes.size()) +
                 " voxel sizes for a label policy with " + std::to_string(num_groups) + " groups");
         }
-        // Split by group, keeping input order inside each group (the first-point rule needs it).
-        // Counted first so that every part is allocated once (growing large vectors by doubling
-        // costs more in page faults than the downsampling itself).
-        std::vector<std::size_t> count(num_groups, 0);
-        for (std::size_t i = 0; i < in.size(); ++i) {
-            ++count[checkedGroup(labels, in.labels[i], num_groups)];
+        // Split by group as index lists, keeping input order inside each group (the first-point
+        // rule needs it). The lists and grids persist, so a frame allocates nothing once they
+        // have their sizes.
+        if (members_.size() != num_groups) {
+            members_.assign(num_groups, {});
+            grids_.assign(num_groups, {});
         }
-        std::vector<LabelledCloud> parts(num_groups);
-        for (std::size_t g = 0; g < num_groups; ++g) parts[g].reserve(count[g]);
+        for (auto &m : members_) m.clear();
         for (std::size_t i = 0; i < in.size(); ++i) {
-            parts[static_cast<std::size_t>(labels.group(in.labels[i]))].push_back(in.points[i],
-                                                                                  in.labels[i]);
+            members_[checkedGroup(labels, in.labels[i], num_groups)].push_back(
+                static_cast<std::uint32_t>(i));
         }
-        LabelledCloud out;
+        out.clear();
         for (std::size_t g = 0; g < num_groups; ++g) {
             const double size = setting_.voxel_sizes.empty() ? voxel_size : setting_.voxel_sizes[g];
-            if (!parts[g].empty()) detail::firstPointPerVoxel(parts[g], scale * size, out);
+            if (members_[g].empty()) continue;
+            detail::firstPointPerVoxel(in, members_[g].data(), members_[g].size(), scale * size,
+                                       grids_[g], out);
         }
+    }
+
+    template <class Labels>
+    LabelledCloud apply(const LabelledCloud &in,
+                        double scale,
+                        double voxel_size,
+                        const Labels &labels) {
+        LabelledCloud out;
+        apply(in, scale, voxel_size, labels, out);
         return out;
     }
 
@@ -89,6 +101,8 @@ class ClassWiseVoxelDownsample {
     }
 
     Setting setting_;
+    std::vector<std::vector<std::uint32_t>> members_;  ///< per group: indices into the input
+    std::vector<detail::FirstPointGrids> grids_;       ///< per group
 };
 
 }  // namespace sage_icp

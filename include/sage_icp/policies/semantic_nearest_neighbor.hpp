@@ -53,7 +53,11 @@ class SemanticNearestNeighbor {
         // A candidate at plain squared distance d2 has gamma^2 d2 >= gamma0^2 d2, so none at or
         // beyond best_se2 / gamma0^2 can win: that is the pruning bound handed back to the map
         // (voxel_store.hpp), and it leaves the choice, ties included, exactly as without it.
-        double best_se2 = std::numeric_limits<double>::infinity();
+        // best_se2 starts at the gate g^2: a candidate with se2 >= g^2 has d2 >= se2 >= g^2 and
+        // would be rejected by the gate, and if such a candidate were the overall winner, every
+        // candidate would have se2 >= g^2 and be rejected too. So ignoring them changes no result.
+        const double gate2 = max_distance * max_distance;
+        double best_se2 = gate2;
         double best_d2 = std::numeric_limits<double>::infinity();
         const bool source_unlabeled = label == 0;
         map.forEachCandidate(p, [&](const Eigen::Vector3d &q, Label l) {
@@ -67,7 +71,7 @@ class SemanticNearestNeighbor {
             }
             return best_se2 * inverse_gamma0_squared_;
         });
-        return best_d2 < max_distance * max_distance;
+        return best_d2 < gate2;
     }
 
     double gamma0() const { return gamma0_; }

@@ -1,0 +1,109 @@
+#!/usr/bin/env python3
+"""Speed runner: ms per frame on the real KITTI frames (the issue's targets) and the per-stage times
+of whole simulated 64 x 2048 frames (the paper's Table II), 1 and 2 threads; writes its section of
+bench/RESULTS.md (between the speed markers, leaving the rest of the file as it is).
+
+    python3 bench/run_speed.py [--build build] [--reps 7] [--output bench/RESULTS.md]
+
+Run it on an idle machine: every number is wall-clock time. Each KITTI measurement is `--reps`
+separate runs of `sage_icp_kitti` over the 11 frames of ../shared/data/kitti/sequences/00; the
+table gives the median over runs of each run's median frame time (and the range over runs).
+"""
+import argparse
+import datetime
+import json
+import os
+import re
+import statistics
+import subprocess
+import sys
+from pathlib import Path
+
+from run_accuracy import DATA, ROOT, machine
+
+BEGIN, END = "<!-- speed:begin -->", "<!-- speed:end -->"
+TARGETS = {("kiss", 2): 10.0, ("sage", 2): 12.0, ("sage", 1): 20.0}  # issue 5, median ms
+STAGES = ["preprocess", "dynamic_removal", "downsample", "registration", "map_update"]
+
+
+def kitti_runs(build, config, threads, reps):
+    seq = DATA / "kitti" / "sequences" / "00"
+    medians, stages = [], {s: [] for s in STAGES}
+    for _ in range(reps):
+        out = subprocess.run(
+            [str(build / "examples" / "sage_icp_kitti"), str(seq), "--output", os.devnull,
+             "--config", config, "--threads", str(threads)],
+            capture_output=True, text=True, check=True).stdout
+        medians.append(float(re.search(r"median_ms=([\d.]+)", out).group(1)))
+        line = re.search(r"stages_median_ms (.*)", out).group(1)
+        for k, v in re.findall(r"(\w+)=([\d.]+)", line):
+            stages[k].append(float(v))
+    return medians, {k: statistics.median(v) for k, v in stages.items()}
+
+
+def table_two(build):
+    out = subprocess.run(
+        [str(build / "bench" / "bench_frame"), "--benchmark_format=json",
+         "--benchmark_filter=/2048/"], capture_output=True, text=True, check=True).stdout
+    rows = []
+    for b in json.loads(out)["benchmarks"]:
+        if b.get("run_type") != "iteration":
+            continue
+        rows.append((b["name"].split("/")[0].replace("BM_Frame/", ""), b["real_time"],
+                     [b.get(k, float("nan")) for k in ["pre_ms", "rdi_ms", "ds_ms", "reg_ms",
+                                                       "map_ms"]], b.get("points", 0)))
+    return rows
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--build", default=ROOT / "build", type=Path)
+    ap.add_argument("--reps", default=7, type=int)
+    ap.add_argument("--output", default=ROOT / "bench" / "RESULTS.md", type=Path)
+    args = ap.parse_args()
+    if not (DATA / "kitti" / "sequences" / "00").is_dir():
+        sys.exit(f"run_speed: {DATA}/kitti/sequences/00 not found (set SAGE_ICP_DATA_DIR)")
+    commit = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"],
+                            capture_output=True, text=True).stdout.strip()
+    load = os.getloadavg()[0]
+    lines = [BEGIN, "## Speed", "",
+             f"Produced by `python3 bench/run_speed.py --reps {args.reps}` on "
+             f"{datetime.date.today()}, commit {commit}; machine: {machine()}; load average "
+             f"{load:.2f} at the start.", "",
+             "Real KITTI 00 (11 frames, about 121k points each, labels none: `sage` runs its four "
+             "modules, with every point unlabeled). ms: median over runs of each run's median "
+             "frame time (min-max over runs); stages: medians, ms.", "",
+             "| config | threads | median ms | range | target | preprocess | RDI | downsample | "
+             "registration | map update |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for config in ["kiss", "sage"]:
+        for threads in [1, 2]:
+            medians, st = kitti_runs(args.build, config, threads, args.reps)
+            target = TARGETS.get((config, threads))
+            m = statistics.median(medians)
+            verdict = "" if target is None else f"<= {target:g} ({'met' if m <= target else 'MISSED'})"
+            lines.append(f"| {config} | {threads} | {m:.2f} | {min(medians):.2f}-{max(medians):.2f} "
+                         f"| {verdict} | " + " | ".join(f"{st[s]:.2f}" for s in STAGES) + " |")
+            print(lines[-1], flush=True)
+    lines += ["", "Whole simulated frames, 64 x 2048 (`build/bench/bench_frame "
+              "--benchmark_filter=/2048/`, the paper's Table II; mean ms per stage over the "
+              "benchmark's frames, ground-truth labels):", "",
+              "| benchmark | ms / frame | preprocess | RDI | downsample | registration | "
+              "map update | points |", "|---|---|---|---|---|---|---|---|"]
+    for name, total, st, points in table_two(args.build):
+        lines.append(f"| {name} | {total:.2f} | " + " | ".join(f"{v:.2f}" for v in st) +
+                     f" | {points:.0f} |")
+    lines += ["", END]
+
+    text = args.output.read_text() if args.output.exists() else "# Accuracy and speed results\n"
+    if BEGIN in text and END in text:
+        head, rest = text.split(BEGIN, 1)
+        text = head + "\n".join(lines) + rest.split(END, 1)[1]
+    else:
+        text = text.rstrip("\n") + "\n\n" + "\n".join(lines) + "\n"
+    args.output.write_text(text)
+    print(f"wrote {args.output}")
+
+
+if __name__ == "__main__":
+    main()
