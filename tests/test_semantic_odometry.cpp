@@ -190,20 +190,28 @@ double translationError(const std::vector<Eigen::Isometry3d> &truth,
 
 }  // namespace
 
-TEST_CASE("Odometry on a simulated highway in heavy traffic: sage against kiss",
-          "[odometry][simulator]") {
-    // 120 frames (about 250 m, 23 KITTI segments of 100 and 200 m) from standstill on the
-    // `highway` preset: 3 + 3 lanes, the adjacent lanes moving at about the ego's speed. The
-    // issue asks for 1000 frames; that does not fit the suite's time budget (the full ablation
-    // belongs in a benchmark). kiss gets no labels, kitti-gt the ground truth (moving ids folded
-    // by the label policy), sage 20 % uniform label noise.
+TEST_CASE("Odometry on 1000 frames of a simulated highway in heavy traffic: sage against kiss",
+          "[odometry][simulator][long]") {
+    // Issue 4: 1000 frames (about 2.5 km) from standstill on the `highway` preset (3 + 3 lanes,
+    // five of them with moving traffic at 20-30 m/s: 7 % of the points are moving vehicles) at its
+    // own traffic density, 64 x 1024 scans. kiss gets no labels; kitti-gt (SAGE-ICP's KITTI row
+    // with gamma0 = 0.05, the reference code's value for ground-truth labels) the ground truth,
+    // whose moving ids the label policy folds into their classes; sage (the KITTI row as
+    // published, gamma0 = 0.4, meant for a network's labels) 20 % uniform label noise. Poses do
+    // not depend on the thread count, so the pipelines use both cores.
     const std::uint64_t seed = 3;
-    const std::size_t frames = 120;
+    const std::size_t frames = 1000;
     const sim::Trajectory trajectory = fromStandstill(
         sim::generateTrajectory(sim::Preset::kHighway, 3.0 * frames + 100.0, seed), frames, 20);
-    const sim::World world({sim::Preset::kHighway, seed}, trajectory);
-    const sim::Simulator simulator(world);
-    const sage_icp::PresetOptions options{100.0, 0.0, false, 0};
+    sim::WorldConfig world_config;
+    world_config.preset = sim::Preset::kHighway;
+    world_config.seed = seed;
+    world_config.traffic_density = 1.0;  // 2 helps kiss more than sage, see below
+    const sim::World world(world_config, trajectory);
+    sim::SensorConfig sensor;
+    sensor.columns = 1024;
+    const sim::Simulator simulator(world, sensor);
+    const sage_icp::PresetOptions options{100.0, 0.0, false, 2};
     std::vector<OdometryRun> runs;
     sage_icp::visitConfiguration<sim::Point>("kiss", options, [&](auto &p) {
         runs.push_back(makeRun<std::decay_t<decltype(p)>>("kiss", p.config(), false));
@@ -229,11 +237,12 @@ TEST_CASE("Odometry on a simulated highway in heavy traffic: sage against kiss",
         REQUIRE(std::isfinite(rte.back()));
         CHECK(rte.back() < 1.5);  // every configuration tracks the road
     }
-    // Measured: kiss 0.32 %, kitti-gt 0.38 %, sage with noise 0.27 % (170 frames of the same
-    // drive: 0.39, 0.44, 0.29 %). The paper's gain with ground-truth labels is NOT reproduced on
-    // this highway (it is on `urban`, see the issue 4 report), so the margins only bound the
-    // loss: within 0.15 percentage points of kiss.
-    CHECK(rte[1] <= rte[0] + 0.15);
-    CHECK(rte[2] <= rte[0] + 0.15);
+    // Measured (seed 3): kiss 0.95 %, kitti-gt 0.49 %, sage with 20 % noise 0.87 % (sage with
+    // GT labels 0.52 %). The gain with GT labels, 0.46 points, appears only over the long drive:
+    // after 120 frames kiss led (0.29 against 0.39 %). At traffic density 2 (16 % moving points)
+    // kiss improves to 0.63 % and the gain shrinks to 0.17 points (kitti-gt 0.46 %, noisy sage
+    // 0.65 %, no better than kiss). Margin: less than half the measured gain.
+    CHECK(rte[1] <= rte[0] - 0.2);
+    CHECK(rte[2] <= rte[0]);
 }
 #endif

@@ -3,7 +3,10 @@
 #ifdef SAGE_ICP_HAVE_SIMULATOR
 
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <cstring>
+#include <limits>
+#include <set>
 
 #include "sage_icp_sim/simulator.hpp"
 #include "test_simulator_support.hpp"
@@ -159,6 +162,63 @@ TEST_CASE("moving vehicles move between frames, parked ones do not", "[simulator
         }
     }
     CHECK(moved >= 2);
+}
+
+TEST_CASE("traffic density scales the moving vehicles and nothing else", "[simulator]") {
+    const sim::Trajectory traj = sim::generateTrajectory(sim::Preset::kHighway, 400.0, 6);
+    const auto scans = [&](double density) {
+        sim::WorldConfig config;
+        config.preset = sim::Preset::kHighway;
+        config.seed = 6;
+        config.traffic_density = density;
+        const sim::World world(config, traj);
+        const sim::Simulator simulator(world, sensor(512));
+        std::vector<sim::Scan> out;
+        for (std::size_t i = 0; i < traj.poses.size(); i += traj.poses.size() / 6)
+            out.push_back(simulator.scanFrame(traj, i));
+        return out;
+    };
+    // Moving-vehicle points and distinct moving instances over the same frames.
+    const auto moving = [](const std::vector<sim::Scan> &frames) {
+        std::size_t points = 0;
+        std::set<std::uint16_t> ids;
+        for (const sim::Scan &scan : frames) {
+            for (const std::uint32_t l : scan.labels) {
+                if (!isMoving(semantic(l))) continue;
+                ++points;
+                ids.insert(instance(l));
+            }
+        }
+        return std::make_pair(points, ids.size());
+    };
+    const std::vector<sim::Scan> none = scans(0.0), preset = scans(1.0), heavy = scans(2.0);
+    const auto [p0, n0] = moving(none);
+    const auto [p1, n1] = moving(preset);
+    const auto [p2, n2] = moving(heavy);
+    INFO("moving points " << p0 << " / " << p1 << " / " << p2 << ", vehicles " << n0 << " / " << n1
+                          << " / " << n2 << " at density 0 / 1 / 2");
+    CHECK(p0 == 0);
+    CHECK(n0 == 0);
+    CHECK(p1 > 0);
+    CHECK(static_cast<double>(p2) > 1.3 * static_cast<double>(p1));
+    CHECK(static_cast<double>(n2) > 1.3 * static_cast<double>(n1));
+    // The static world is the same: density 0 scans as a world without moving traffic, and 1 is
+    // the default, byte for byte.
+    const std::size_t frame = 2 * (traj.poses.size() / 6);
+    sim::WorldConfig still;
+    still.preset = sim::Preset::kHighway;
+    still.seed = 6;
+    still.moving_traffic = false;
+    const sim::World static_world(still, traj);
+    const sim::World default_world = makeWorld(sim::Preset::kHighway, traj, 6);
+    CHECK(sameBytes(none[2], sim::Simulator(static_world, sensor(512)).scanFrame(traj, frame)));
+    CHECK(sameBytes(preset[2], sim::Simulator(default_world, sensor(512)).scanFrame(traj, frame)));
+    for (const double bad : {-0.5, std::nan(""), std::numeric_limits<double>::infinity()}) {
+        sim::WorldConfig config;
+        config.preset = sim::Preset::kHighway;
+        config.traffic_density = bad;
+        CHECK_THROWS_WITH(sim::World(config, traj), Catch::Contains("traffic_density"));
+    }
 }
 
 TEST_CASE("a frame looks the same whatever range of the drive it is generated in", "[simulator]") {

@@ -2,8 +2,10 @@
 //
 //   sage_icp_sim --preset P --out DIR (--trajectory POSES.txt [--first F] [--frames N] | --length-m
 //   L)
-//                [--seed S] [--columns C] [--distort] [--noise MODEL ...] [--static] [--threads T]
+//                [--seed S] [--columns C] [--distort] [--noise MODEL ...] [--static]
+//                [--traffic-density D] [--threads T]
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -24,14 +26,15 @@ namespace {
 const char *kUsage =
     "usage: sage_icp_sim --preset urban|highway|country --out DIR\n"
     "                    (--trajectory POSES.txt [--first F] [--frames N] | --length-m L)\n"
-    "                    [--seed S] [--columns C] [--distort] [--static] [--threads T]\n"
-    "                    [--noise MODEL]...\n"
+    "                    [--seed S] [--columns C] [--distort] [--static]\n"
+    "                    [--traffic-density D] [--threads T] [--noise MODEL]...\n"
     "  --trajectory  KITTI ground-truth poses (camera frame) to drive along\n"
     "  --length-m    generate a drive of L metres instead\n"
     "  --seed        world and noise seed (default 1)\n"
     "  --columns     columns per revolution (default 2048)\n"
     "  --distort     motion-distorted sweeps, with per-point times in point_times/\n"
     "  --static      no moving traffic (parked and stopped vehicles stay)\n"
+    "  --traffic-density  moving vehicles per lane metre x D (default 1; 0: none; >= 0)\n"
     "  --noise       also write labels_<model>/: uniform:P, confusion[:S], range:P, dropout:P\n";
 
 [[noreturn]] void fail(const std::string &message) {
@@ -53,7 +56,7 @@ int main(int argc, char **argv) {
     std::optional<sim::Preset> preset;
     std::string out, trajectory_file;
     long first = 0, frames = -1, columns = 2048, threads = 0;
-    double length = 0.0;
+    double length = 0.0, traffic_density = 1.0;
     std::uint64_t seed = 1;
     bool distort = false, static_world = false;
     std::vector<sim::NoiseModel> noise;
@@ -80,6 +83,13 @@ int main(int argc, char **argv) {
                 length = std::strtod(v.c_str(), &end);
                 if (v.empty() || *end != 0 || !(length >= 1.0))
                     fail("--length-m needs a length >= 1, got '" + v + "'");
+            } else if (a == "--traffic-density") {
+                const std::string v = value();
+                char *end = nullptr;
+                traffic_density = std::strtod(v.c_str(), &end);
+                if (v.empty() || *end != 0 || !std::isfinite(traffic_density) ||
+                    traffic_density < 0.0)
+                    fail("--traffic-density needs a finite number >= 0, got '" + v + "'");
             } else if (a == "--seed")
                 seed = static_cast<std::uint64_t>(parseInt(a, value(), 0));
             else if (a == "--columns")
@@ -119,6 +129,7 @@ int main(int argc, char **argv) {
         wc.preset = *preset;
         wc.seed = seed;
         wc.moving_traffic = !static_world;
+        wc.traffic_density = traffic_density;
         const sim::World world(wc, traj);
         sim::SensorConfig sc;
         sc.columns = static_cast<int>(columns);

@@ -1,7 +1,10 @@
 // Lane traffic per preset and the vehicles' state at a given time.
 #include "sage_icp_sim/traffic.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "sage_icp_sim/labels.hpp"
 #include "sage_icp_sim/rng.hpp"
@@ -9,7 +12,14 @@
 
 namespace sage_icp::sim {
 
-Traffic::Traffic(Preset preset, const CrossSection &section, std::uint64_t seed) : seed_(seed) {
+Traffic::Traffic(Preset preset, const CrossSection &section, std::uint64_t seed, double density)
+    : seed_(seed) {
+    if (!std::isfinite(density) || density < 0.0) {
+        throw std::invalid_argument(
+            "sim::Traffic: the traffic density (WorldConfig::traffic_density) must be finite and "
+            ">= 0, got " +
+            std::to_string(density));
+    }
     Rng rng(hashKey({static_cast<std::int64_t>(seed), 0x74726166}));
     const auto &l = section.lanes();
     const auto add = [&](std::size_t lane_index, double v_lo, double v_hi, double spacing,
@@ -18,8 +28,15 @@ Traffic::Traffic(Preset preset, const CrossSection &section, std::uint64_t seed)
         t.lane = l[lane_index];
         t.id = static_cast<int>(lane_index);
         t.speed = rng.uniform(v_lo, v_hi);
-        t.spacing = spacing;
-        t.presence = presence;
+        // Scale the vehicles per metre, presence / spacing, by the density (see traffic.hpp).
+        const double occupancy = presence * density;
+        if (occupancy <= 1.0) {
+            t.spacing = spacing;
+            t.presence = occupancy;
+        } else {
+            t.spacing = std::max(spacing / occupancy, std::min(spacing, kMinSpacing));
+            t.presence = std::min(1.0, occupancy * t.spacing / spacing);
+        }
         t.truck_share = trucks;
         t.other_share = others;
         t.van_share = vans;

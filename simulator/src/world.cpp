@@ -22,7 +22,7 @@ World::World(const WorldConfig &config,
     : config_(config),
       path_(path, path_s),
       section_(config.preset, config.seed),
-      traffic_(config.preset, section_, config.seed) {
+      traffic_(config.preset, section_, config.seed, config.traffic_density) {
     section_.precompute(path_.sMin() - 1.0, path_.sMax() + 1.0);
     road_ = std::make_unique<RoadField>(path_, section_, config_.band, config_.lidar_height);
     build();

@@ -3,6 +3,14 @@
 // is a pure function of (seed, lane, slot, time): a frame always looks the same, whatever range of
 // the sequence it is generated in. Vehicle k of a lane is at station k * spacing + jitter_k +
 // direction * speed * time.
+//
+// Density d (WorldConfig::traffic_density) scales each lane's expected number of vehicles per
+// metre, presence / spacing, by d. While d * presence <= 1 only the presence changes (d *
+// presence): the slots stay where they are and each keeps its vehicle, so a denser file holds
+// every vehicle of a sparser one plus new ones. Beyond that every slot is occupied and the slots
+// shrink to spacing / (d * presence), but not below kMinSpacing (the longest vehicle, 11 m, plus
+// a 4 m gap) or the lane's own spacing if that is shorter: then the lane is full. d = 1 is the
+// preset's traffic exactly, d = 0 none.
 #pragma once
 
 #include <Eigen/Core>
@@ -27,7 +35,9 @@ struct TrafficLane {
 
 class Traffic {
   public:
-    Traffic(Preset preset, const CrossSection &section, std::uint64_t seed);
+    /// Lanes of `preset` with their traffic scaled by `density` (finite, >= 0; else
+    /// std::invalid_argument).
+    Traffic(Preset preset, const CrossSection &section, std::uint64_t seed, double density = 1.0);
 
     const std::vector<TrafficLane> &lanes() const { return lanes_; }
 
@@ -46,6 +56,8 @@ class Traffic {
 
     /// Instance ids of moving vehicles are in [kFirstInstance, 65535]; static ones below.
     static constexpr std::uint16_t kFirstInstance = 32768;
+    /// The shortest slot a density above 1 / presence makes [m].
+    static constexpr double kMinSpacing = 15.0;
 
   private:
     std::uint64_t seed_;

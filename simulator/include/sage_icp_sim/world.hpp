@@ -25,6 +25,11 @@ struct WorldConfig {
     bool moving_traffic = true;  ///< false: a static-only world (parked and stopped cars stay)
     double lidar_height = 1.73;  ///< LiDAR above the road [m] (KITTI's HDL-64E)
     double band = 150.0;         ///< the ground is modelled this far from the road [m]
+    /// Scales the moving traffic: every lane carries `traffic_density` times as many moving
+    /// vehicles per metre as the preset's (expected count), until the lane is full (see
+    /// Traffic). 1: the preset's traffic; 0: no moving vehicles; finite and >= 0, else the World
+    /// constructor throws std::invalid_argument. Parked and stopped vehicles are not affected.
+    double traffic_density = 1.0;
 };
 
 class World {
