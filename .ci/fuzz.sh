@@ -37,7 +37,7 @@ fi
 need_packages() {  # apt-get installs those of "$@" that are missing (none: no apt-get at all)
     local missing=() p
     for p in "$@"; do
-        dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" ||
+        dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep "install ok installed" > /dev/null ||
             missing+=("$p")
     done
     [ ${#missing[@]} -eq 0 ] && return 0

@@ -46,7 +46,7 @@ SAN_TSAN="-fsanitize=thread -fno-omit-frame-pointer"
 need_packages() {  # apt-get installs those of "$@" that are missing (none: no apt-get at all)
     local missing=() p
     for p in "$@"; do
-        dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" ||
+        dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep "install ok installed" > /dev/null ||
             missing+=("$p")
     done
     [ ${#missing[@]} -eq 0 ] && return 0
@@ -89,7 +89,9 @@ run_tsan() {
         -DOpenMP_omp_LIBRARY="$omp" -DSAGE_ICP_BUILD_EXAMPLES=OFF > /dev/null
     cmake --build "$BUILD_TSAN" -j"$JOBS" --target sage_icp_tests
     local exe="$BUILD_TSAN/tests/sage_icp_tests"
-    ldd "$exe" | grep -q libomp ||
+    # Not `grep -q`: it exits at the first match, ldd then dies of SIGPIPE, and pipefail fails
+    # the check although libomp is there.
+    ldd "$exe" | grep libomp > /dev/null ||
         { echo "tsan: $exe is not linked to libomp: nothing parallel would be checked" >&2; exit 1; }
     # Archer prints "Archer detected OpenMP application with TSan" when it is active; require it.
     set +e
