@@ -49,7 +49,7 @@ def table_two(build):
     for b in json.loads(out)["benchmarks"]:
         if b.get("run_type") != "iteration":
             continue
-        rows.append((b["name"].split("/")[0].replace("BM_Frame/", ""), b["real_time"],
+        rows.append((b["name"].split("/")[1], b["real_time"],
                      [b.get(k, float("nan")) for k in ["pre_ms", "rdi_ms", "ds_ms", "reg_ms",
                                                        "map_ms"]], b.get("points", 0)))
     return rows
