@@ -34,20 +34,7 @@ fi
 
 # ---- packages: clang with its sanitizer + libFuzzer runtimes (Debian: libclang-rt-14-dev, not
 # pulled in by clang with --no-install-recommends) and the library's dependencies ----
-need_packages() {  # apt-get installs those of "$@" that are missing (none: no apt-get at all)
-    local missing=() p
-    for p in "$@"; do
-        dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep "install ok installed" > /dev/null ||
-            missing+=("$p")
-    done
-    [ ${#missing[@]} -eq 0 ] && return 0
-    local sudo=""
-    if [ "$(id -u)" != 0 ]; then sudo="sudo"; fi
-    echo "installing ${missing[*]}"
-    $sudo env DEBIAN_FRONTEND=noninteractive apt-get update -qq
-    $sudo env DEBIAN_FRONTEND=noninteractive \
-        apt-get install -y -qq --no-install-recommends "${missing[@]}" > /dev/null
-}
+source "$ROOT/.ci/need_packages.sh"
 need_packages cmake make clang libclang-rt-14-dev libeigen3-dev libnanoflann-dev robin-map-dev
 
 cmake -S "$ROOT/tests/fuzz" -B "$BUILD" -DCMAKE_CXX_COMPILER="${FUZZ_CXX:-clang++}" > /dev/null

@@ -43,20 +43,7 @@ COMMON=(-DSAGE_ICP_WERROR=OFF -DSAGE_ICP_BUILD_BENCHMARKS=OFF -DCMAKE_BUILD_TYPE
 SAN_ASAN="-fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer -fno-sanitize-recover=all"
 SAN_TSAN="-fsanitize=thread -fno-omit-frame-pointer"
 
-need_packages() {  # apt-get installs those of "$@" that are missing (none: no apt-get at all)
-    local missing=() p
-    for p in "$@"; do
-        dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep "install ok installed" > /dev/null ||
-            missing+=("$p")
-    done
-    [ ${#missing[@]} -eq 0 ] && return 0
-    local sudo=""
-    if [ "$(id -u)" != 0 ]; then sudo="sudo"; fi
-    echo "installing ${missing[*]}"
-    $sudo env DEBIAN_FRONTEND=noninteractive apt-get update -qq
-    $sudo env DEBIAN_FRONTEND=noninteractive \
-        apt-get install -y -qq --no-install-recommends "${missing[@]}" > /dev/null
-}
+source "$ROOT/.ci/need_packages.sh"
 # The project's build dependencies (as .ci/run), clang with its sanitizer runtimes (Debian:
 # libclang-rt-14-dev, not pulled in by clang with --no-install-recommends) and LLVM's OpenMP
 # runtime with Archer (libomp-dev -> libomp-14-dev).
