@@ -164,6 +164,11 @@ TEST_CASE("OnnxSegmenter: missing files, malformed configs and wrong shapes are 
                Catch::Contains("outputs 1 x 16 x") && Catch::Contains("expects 1 x 17 x"));
     CHECK_THAT(loadError(editedModelDir("map", "learning_map", "learning_map 10:0 99:16")),
                Catch::Contains("sends id 99 to class 16, outside 0..15"));
+    // A repeated id is refused, not overwritten (the fuzzer found "60:-3 ... 60:3" accepted).
+    CHECK_THAT(loadError(editedModelDir("dup", "learning_map", "learning_map 10:0 60:-3 60:3")),
+               Catch::Contains("lists id 60 twice"));
+    CHECK_THAT(loadError(editedModelDir("negclass", "learning_map", "learning_map 10:0 60:-3")),
+               Catch::Contains("sends id 60 to class -3"));
     // 63 rows cannot pass the stride-2 level and come back to 63: an input-shape mismatch.
     CHECK_THAT(loadError(editedModelDir("rows", "height", "height 63")),
                Catch::Contains("does not accept the input 1 x 5 x 63 x"));

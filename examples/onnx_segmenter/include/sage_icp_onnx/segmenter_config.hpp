@@ -124,8 +124,13 @@ inline SegmenterConfig loadSegmenterConfig(const std::filesystem::path &file) {
                 if (colon == std::string::npos) {
                     configError(file, line, "'learning_map' entries are ID:CLASS, got '" + t + "'");
                 }
-                c.id_to_class[parseValue<std::uint32_t>(t.substr(0, colon), file, line, key)] =
-                    parseValue<int>(t.substr(colon + 1), file, line, key);
+                const auto id = parseValue<std::uint32_t>(t.substr(0, colon), file, line, key);
+                const int k = parseValue<int>(t.substr(colon + 1), file, line, key);
+                // A repeated id would silently overwrite the first entry: refuse it.
+                if (!c.id_to_class.emplace(id, k).second) {
+                    configError(file, line,
+                                "'learning_map' lists id " + std::to_string(id) + " twice");
+                }
             }
         } else {
             configError(file, line, "unknown key '" + key + "'");
