@@ -1,11 +1,17 @@
 // Semantic subsampling (ClassWiseVoxelDownsample): one grid per label group with its own size,
 // KISS-ICP's first-point rule inside each group, and small objects that survive it.
+#include <tsl/robin_map.h>
+
 #include <catch2/catch.hpp>
+#include <cstdio>
 #include <map>
 #include <random>
 #include <set>
 
+#include "sage_icp/detail/first_point_per_voxel.hpp"
+#include "sage_icp/io/kitti.hpp"
 #include "sage_icp/sage_icp.hpp"
+#include "test_support.hpp"
 
 using sage_icp::ClassWiseVoxelDownsample;
 using sage_icp::LabelledCloud;
@@ -135,14 +141,70 @@ TEST_CASE("Downsampling reuses its tables without changing a result", "[downsamp
             CHECK(out_u.labels == fresh_u.labels);
         }
     }
-    // A table of the right size is handed out again (not reallocated) for the same count.
-    sage_icp::detail::FirstPointGrids grids;
-    for (const std::size_t n : {1u, 100u, 4096u, 120000u}) {
-        const auto *first = &grids.acquire(n);
-        CHECK(&grids.acquire(n) == first);
-        sage_icp::detail::FirstPointGrids::Grid fresh;
-        fresh.reserve(n);
-        CHECK(first->bucket_count() == fresh.bucket_count());
+}
+
+namespace {
+
+/// KISS-ICP's downsampling itself: every point into a tsl::robin_map reserved for all of them.
+LabelledCloud kissVoxelDownsample(const LabelledCloud &in, double voxel_size) {
+    tsl::robin_map<sage_icp::Voxel, std::size_t, sage_icp::VoxelHash> grid;
+    grid.reserve(in.size());
+    for (std::size_t i = 0; i < in.size(); ++i)
+        grid.insert({sage_icp::toVoxel(in.points[i], voxel_size), i});
+    LabelledCloud out;
+    for (const auto &[voxel, i] : grid) out.push_back(in.points[i], in.labels[i]);
+    return out;
+}
+
+}  // namespace
+
+TEST_CASE("Downsampling emits KISS-ICP's robin_map order for any size and thread count",
+          "[downsample]") {
+    // The order is computed without the table (detail/robin_map_order.hpp). Small clouds with
+    // few voxels, dense clouds (long probe runs, runs wrapping past the last bucket) and scan-like
+    // clouds, each against the real tsl::robin_map.
+    sage_icp::detail::FirstPointScratch scratch;
+    std::size_t checked = 0;
+    for (std::uint32_t seed = 1; seed <= 300; ++seed) {
+        std::mt19937_64 rng(seed);
+        const std::size_t n = seed <= 200 ? 1 + rng() % 64 : 1 + rng() % 40000;
+        const double extent = seed % 3 == 0 ? 2.0 : seed % 3 == 1 ? 20.0 : 400.0;
+        const auto u = [&] { return extent * (2.0 * uniform01(rng) - 1.0); };
+        LabelledCloud in;
+        for (std::size_t i = 0; i < n; ++i) {
+            const double x = u(), y = u(), z = 0.1 * u();
+            in.push_back(Eigen::Vector3d(x, y, z), sage_icp::Label(i % 7));
+        }
+        const double voxel_size = 0.25 + 0.25 * (seed % 6);
+        const LabelledCloud expected = kissVoxelDownsample(in, voxel_size);
+        for (const int threads : {1, 2, 3}) {
+            LabelledCloud out;
+            sage_icp::detail::firstPointPerVoxel(in, nullptr, in.size(), voxel_size, scratch, out,
+                                                 threads);
+            INFO("seed " << seed << ", n " << n << ", threads " << threads);
+            REQUIRE(out.points == expected.points);
+            REQUIRE(out.labels == expected.labels);
+            ++checked;
+        }
+    }
+    CHECK(checked == 900);
+    // Real scans: every KITTI frame at the pipeline's 0.5 and 1.5 m.
+    if (sage_icp::test::haveData("kitti/sequences/00/velodyne/000000.bin")) {
+        const auto dir = sage_icp::test::dataDir() / "kitti/sequences/00/velodyne";
+        for (int f = 0; f < 11; f += 5) {
+            char name[16];
+            std::snprintf(name, sizeof(name), "%06d.bin", f);
+            LabelledCloud in;
+            for (const auto &p : sage_icp::io::readKittiScan(dir / name)) {
+                in.push_back(Eigen::Vector3d(p.x, p.y, p.z), 0);
+            }
+            for (const double voxel_size : {0.5, 1.5}) {
+                LabelledCloud out;
+                sage_icp::detail::firstPointPerVoxel(in, nullptr, in.size(), voxel_size, scratch,
+                                                     out, 2);
+                CHECK(out.points == kissVoxelDownsample(in, voxel_size).points);
+            }
+        }
     }
 }
 

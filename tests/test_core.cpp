@@ -2,6 +2,7 @@
 // and the KISS-ICP voxel map.
 #include <algorithm>
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <random>
 #include <set>
 #include <tuple>
@@ -57,6 +58,23 @@ TEST_CASE("voxel indices floor toward negative infinity", "[voxel]") {
         CHECK(toVoxel({a, 0, 0}, v).x() == 0);
         CHECK(toVoxel({-a, 0, 0}, v).x() == -1);
     }
+    // floorToInt is std::floor, including integers, their neighbours one ulp away, -0 and
+    // coordinates 1e6 m from the origin.
+    const auto same = [](double x) { return floorToInt(x) == static_cast<int>(std::floor(x)); };
+    std::size_t agreed = 0, total = 0;
+    for (int k = 0; k < 20000; ++k) {
+        const double x = uniform(rng, -2.0e6, 2.0e6);
+        const double n = std::round(x);
+        for (const double y : {x, n, std::nextafter(n, -1e300), std::nextafter(n, 1e300), -x}) {
+            agreed += same(y) ? 1 : 0;
+            ++total;
+        }
+    }
+    CHECK(agreed == total);
+    CHECK(same(-0.0));
+    CHECK(same(-1e-300));
+    CHECK(same(2147483647.0));
+    CHECK(same(-2147483648.0));
     // The hash is defined (unsigned arithmetic) for extreme indices.
     const VoxelHash h;
     CHECK(h(Voxel(-2147483647 - 1, 2147483647, -1)) == h(Voxel(-2147483647 - 1, 2147483647, -1)));

@@ -13,6 +13,8 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "sage_icp/adaptive_threshold.hpp"
@@ -82,6 +84,21 @@ inline const char *toString(FrameStatus s) {
     }
     return "unknown";
 }
+
+namespace detail {
+template <class Downsample, class Labels, class = void>
+struct DownsampleTakesThreads : std::false_type {};
+template <class Downsample, class Labels>
+struct DownsampleTakesThreads<
+    Downsample,
+    Labels,
+    std::void_t<decltype(std::declval<Downsample &>().apply(std::declval<const LabelledCloud &>(),
+                                                            0.5,
+                                                            1.0,
+                                                            std::declval<const Labels &>(),
+                                                            std::declval<LabelledCloud &>(),
+                                                            1))>> : std::true_type {};
+}  // namespace detail
 
 /// Wall-clock time of each stage of one frame, in milliseconds (the paper's Table II).
 struct StageTimes {
@@ -163,8 +180,8 @@ class SageICP {
         }
         const auto t1b = Clock::now();
         const double v = config_.pipeline.voxelSize();
-        downsample_.apply(cloud, 0.5, v, labels_, frame);
-        downsample_.apply(frame, 1.5, v, labels_, source);
+        downsample(cloud, 0.5, v, frame);
+        downsample(frame, 1.5, v, source);
         detail::sortSpatially(source, v, buffers_.order, buffers_.scratch);
         const auto t2 = Clock::now();
         result.num_frame_points = frame.size();
@@ -267,6 +284,15 @@ class SageICP {
         }
         if (c.dynamic_removal.enabled) c.dynamic_removal.validate();
         return c;
+    }
+
+    /// DownsamplePolicy::apply, with the pipeline's threads when the policy takes them.
+    void downsample(const LabelledCloud &in, double scale, double v, LabelledCloud &out) {
+        if constexpr (detail::DownsampleTakesThreads<DownsamplePolicy, LabelPolicy>::value) {
+            downsample_.apply(in, scale, v, labels_, out, threads_);
+        } else {
+            downsample_.apply(in, scale, v, labels_, out);
+        }
     }
 
     FrameStatus statusOf(const FrameResult &r, const LabelledCloud &source) const {

@@ -48,7 +48,8 @@ class ClassWiseVoxelDownsample {
                double scale,
                double voxel_size,
                const Labels &labels,
-               LabelledCloud &out) {
+               LabelledCloud &out,
+               int threads = 1) {
         const auto num_groups = static_cast<std::size_t>(labels.numGroups());
         if (!setting_.voxel_sizes.empty() && setting_.voxel_sizes.size() != num_groups) {
             throw std::invalid_argument(
@@ -60,7 +61,7 @@ class ClassWiseVoxelDownsample {
         // have their sizes.
         if (members_.size() != num_groups) {
             members_.assign(num_groups, {});
-            grids_.assign(num_groups, {});
+            scratch_.assign(num_groups, {});
         }
         for (auto &m : members_) m.clear();
         for (std::size_t i = 0; i < in.size(); ++i) {
@@ -72,7 +73,7 @@ class ClassWiseVoxelDownsample {
             const double size = setting_.voxel_sizes.empty() ? voxel_size : setting_.voxel_sizes[g];
             if (members_[g].empty()) continue;
             detail::firstPointPerVoxel(in, members_[g].data(), members_[g].size(), scale * size,
-                                       grids_[g], out);
+                                       scratch_[g], out, threads);
         }
     }
 
@@ -102,7 +103,7 @@ class ClassWiseVoxelDownsample {
 
     Setting setting_;
     std::vector<std::vector<std::uint32_t>> members_;  ///< per group: indices into the input
-    std::vector<detail::FirstPointGrids> grids_;       ///< per group
+    std::vector<detail::FirstPointScratch> scratch_;   ///< per group
 };
 
 }  // namespace sage_icp

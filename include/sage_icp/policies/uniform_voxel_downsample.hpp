@@ -5,6 +5,7 @@
 //   template <class Labels>
 //   void apply(const LabelledCloud &in, double scale, double voxel_size, const Labels &,
 //              LabelledCloud &out);   // replaces out's contents
+// or the same with a trailing `int threads` (the pipeline passes its thread count when accepted).
 // `scale` is 0.5 for the map frame and 1.5 for the registered source (KISS-ICP's choice);
 // `voxel_size` is the pipeline's voxel size, which a policy may replace with its own sizes.
 // apply is not const: a policy may keep scratch tables between calls (so one object must not be
@@ -24,15 +25,18 @@ class UniformVoxelDownsample {
     UniformVoxelDownsample() = default;
     explicit UniformVoxelDownsample(const Setting &) {}
 
-    /// Replaces `out` with the first point of every voxel of edge scale * voxel_size.
+    /// Replaces `out` with the first point of every voxel of edge scale * voxel_size (the same
+    /// points in the same order for any thread count).
     template <class Labels>
     void apply(const LabelledCloud &in,
                double scale,
                double voxel_size,
                const Labels & /*labels*/,
-               LabelledCloud &out) {
+               LabelledCloud &out,
+               int threads = 1) {
         out.clear();
-        detail::firstPointPerVoxel(in, nullptr, in.size(), scale * voxel_size, grids_, out);
+        detail::firstPointPerVoxel(in, nullptr, in.size(), scale * voxel_size, scratch_, out,
+                                   threads);
     }
 
     template <class Labels>
@@ -46,7 +50,7 @@ class UniformVoxelDownsample {
     }
 
   private:
-    detail::FirstPointGrids grids_;
+    detail::FirstPointScratch scratch_;
 };
 
 }  // namespace sage_icp
