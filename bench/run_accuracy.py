@@ -34,6 +34,8 @@ NOISE = ["uniform:0.1", "uniform:0.2", "uniform:0.3", "confusion"]
 ABLATION_LABELS = ["gt", "labels_uniform_20"]
 COLUMNS = 1024
 SPEED_BEGIN, SPEED_END = "<!-- speed:begin -->", "<!-- speed:end -->"  # bench/run_speed.py
+# This runner's part of RESULTS.md; everything outside the markers (speed, memory) is kept.
+BEGIN, END = "<!-- accuracy:begin -->", "<!-- accuracy:end -->"
 
 
 def noise_dir(spec):
@@ -118,21 +120,25 @@ def main():
     with ThreadPoolExecutor(args.jobs) as pool:
         dirs = list(pool.map(lambda s: generate(args.build, cache, *s), seqs))
         jobs = []
-        for (name, *_), seq in zip(seqs, dirs):
-            sim = ["--no-kitti-correction"]
+        planned = []  # (key, sequence dir, extra args, estimated cost)
+        for (name, _, _, _, frames), seq in zip(seqs, dirs):
             runs = [("kiss", "none")]
             runs += [(c, l) for l in ABLATION_LABELS for c in CONFIGS if c != "kiss"]
             runs += [("sage", noise_dir(n)) for n in NOISE if noise_dir(n) not in ABLATION_LABELS]
             for config, labels in runs:
-                jobs.append(((name, config, labels),
-                             pool.submit(odometry, args.build, seq, config, labels, sim)))
+                # Noisy labels cost 2-4x per frame (more points survive class-wise downsampling).
+                cost = frames * (1 if config == "kiss" else 3 if labels == "gt" else 8)
+                planned.append(((name, config, labels), seq, ["--no-kitti-correction"], cost))
         kitti = DATA / "kitti" / "sequences" / "00"
         for config in CONFIGS:
-            jobs.append((("kitti-00 (real, 11 frames)", config, "none"),
-                         pool.submit(odometry, args.build, kitti, config, "none")))
+            planned.append((("kitti-00 (real, 11 frames)", config, "none"), kitti, [], 0))
+        # Longest first, so that the two workers finish together; the table keeps the plan order.
+        futures = {}
+        for key, seq, extra, _ in sorted(planned, key=lambda p: -p[3]):
+            futures[key] = pool.submit(odometry, args.build, seq, key[1], key[2], extra)
         results = []
-        for key, fut in jobs:
-            results.append((key, fut.result()))
+        for key, *_ in planned:
+            results.append((key, futures[key].result()))
             print(f"{key}: {results[-1][1]}", flush=True)
 
     write(args, results, started, rdi_section(args.build, seqs, dirs))
@@ -153,7 +159,8 @@ def rdi_section(build, seqs, dirs):
             v = dict(re.findall(r"(\w+)=([-\w.]+)", out))
             lines.append(f"| {name} | {labels} | {float(v['precision']):.3f} | {float(v['recall']):.3f} | "
                          f"{float(v['parked_kept']):.3f} | {v['moving_points']} |")
-    lines.append("")
+    lines += ['On highway-01 the "parked" vehicles are the stopped jam on the oncoming carriageway: '
+              "removed by design (vehicles stopped on the road, paper Sec. III-B).", ""]
     return lines
 
 
@@ -174,8 +181,7 @@ def write(args, results, started, extra):
                             capture_output=True, text=True).stdout.strip()
     minutes = (datetime.datetime.now() - started).total_seconds() / 60
     lines = [
-        "# Accuracy and speed results",
-        "",
+        BEGIN,
         f"Produced by `python3 bench/run_accuracy.py{' --quick' if args.quick else ''}` on "
         f"{started:%Y-%m-%d} ({minutes:.1f} min), commit {commit}.",
         f"Machine: {machine()}.",
@@ -197,14 +203,16 @@ def write(args, results, started, extra):
             lines.append(f"| {config} | {labels} | {r['t_err']:.3f} | {r['r_err']:.3f} | {r['final']:.2f} | "
                          f"{r['median_ms']:.2f} | {r['p95_ms']:.2f} | {r['rss_mb']:.0f} |")
         lines.append("")
-    # Keep the speed section that bench/run_speed.py maintains in the same file.
-    speed = []
-    if args.output.exists():
-        old = args.output.read_text()
+    section = "\n".join(lines + extra + [END])
+    # Replace this runner's section; keep the rest of the file (run_speed.py's section, notes).
+    old = args.output.read_text() if args.output.exists() else ""
+    if BEGIN in old and END in old:
+        text = old.split(BEGIN, 1)[0] + section + old.split(END, 1)[1]
+    else:
+        text = "# Accuracy and speed results\n\n" + section + "\n"
         if SPEED_BEGIN in old and SPEED_END in old:
-            speed = ["", SPEED_BEGIN + old.split(SPEED_BEGIN, 1)[1].split(SPEED_END, 1)[0] +
-                     SPEED_END, ""]
-    args.output.write_text("\n".join(lines + extra + speed))
+            text += "\n" + SPEED_BEGIN + old.split(SPEED_BEGIN, 1)[1].split(SPEED_END, 1)[0] + SPEED_END + "\n"
+    args.output.write_text(text)
     print(f"wrote {args.output}")
 
 
