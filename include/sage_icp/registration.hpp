@@ -1,12 +1,16 @@
 // Point-to-point ICP by Gauss-Newton on SE(3) with a Geman-McClure robust kernel
 // (KISS-ICP, Vizzo et al. 2023, eq. 5-7). Association and the normal equations are computed
-// together, block by block, so no correspondence list is stored.
+// together, block by block, so no correspondence list is stored; a point keeps its match across
+// iterations while it provably stays the search's answer (detail/candidate_reuse.hpp).
 #pragma once
 
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
+#include "sage_icp/detail/candidate_reuse.hpp"
 #include "sage_icp/detail/parallel.hpp"
 #include "sage_icp/labelled_cloud.hpp"
 #include "sage_icp/se3.hpp"
@@ -23,6 +27,10 @@ struct RegistrationSetting {
     int max_iterations = 500;
     double convergence = 1e-4;  ///< stop when |dx| falls below this
     KernelScale kernel = KernelScale::kSigma;
+    /// Keep a point's correspondence across iterations while it provably stays the one the full
+    /// search would find (detail/candidate_reuse.hpp): same poses, fewer searches. Needs an
+    /// AssociationPolicy with the reuse-radius find(); ignored otherwise.
+    bool reuse_correspondences = true;
 };
 
 struct RegistrationResult {
@@ -85,6 +93,19 @@ struct NormalEquations {
 /// Fixed block size: partial sums depend on it, never on the thread count.
 inline constexpr std::size_t kBlockSize = 256;
 
+template <class Association, class Map, class = void>
+struct ReportsReuseRadius : std::false_type {};
+template <class Association, class Map>
+struct ReportsReuseRadius<Association,
+                          Map,
+                          std::void_t<decltype(std::declval<const Association &>().find(
+                              std::declval<const Map &>(),
+                              std::declval<const Eigen::Vector3d &>(),
+                              Label{},
+                              1.0,
+                              std::declval<Eigen::Vector3d &>(),
+                              std::declval<double *>()))>> : std::true_type {};
+
 }  // namespace detail
 
 /// Aligns `source` (sensor frame) to `map`, starting from `initial_guess`; correspondences
@@ -102,9 +123,32 @@ RegistrationResult alignPointsToMap(const LabelledCloud &source,
     result.pose = initial_guess;
     if (map.empty() || source.empty()) return result;
 
+    constexpr bool kCanReuse = detail::ReportsReuseRadius<Association, Map>::value;
+    const bool reuse = kCanReuse && setting.reuse_correspondences;
     const double kappa2 = kernel_scale * kernel_scale;
+    const double gate2 = max_distance * max_distance;
     const std::size_t num_blocks = (source.size() + detail::kBlockSize - 1) / detail::kBlockSize;
     std::vector<detail::NormalEquations> partial(num_blocks);
+    std::vector<detail::ReusableMatch> cache(reuse ? source.size() : 0);
+    // Finds p's correspondence q: from the cache when p is still within its reuse radius (the
+    // gate re-checked on the exact distance, as the search would), else by the search.
+    const auto correspondence = [&](std::size_t i, const Eigen::Vector3d &p, Eigen::Vector3d &q) {
+        if constexpr (kCanReuse) {
+            if (reuse) {
+                detail::ReusableMatch &c = cache[i];
+                if (c.covers(p)) {
+                    q = c.match;
+                    return (p - q).squaredNorm() < gate2;
+                }
+                const bool found =
+                    association.find(map, p, source.labels[i], max_distance, q, &c.radius);
+                c.at = p;
+                c.match = q;
+                return found;
+            }
+        }
+        return association.find(map, p, source.labels[i], max_distance, q);
+    };
     Eigen::Isometry3d T = initial_guess;
     for (int it = 0; it < setting.max_iterations; ++it) {
         detail::parallelFor(num_blocks, num_threads, [&](std::size_t b) {
@@ -113,7 +157,7 @@ RegistrationResult alignPointsToMap(const LabelledCloud &source,
             for (std::size_t i = b * detail::kBlockSize; i < end; ++i) {
                 const Eigen::Vector3d p = T * source.points[i];
                 Eigen::Vector3d q = Eigen::Vector3d::Zero();
-                if (!association.find(map, p, source.labels[i], max_distance, q)) continue;
+                if (!correspondence(i, p, q)) continue;
                 const Eigen::Vector3d r = p - q;
                 const double denom = kernel_scale + r.squaredNorm();
                 ne.add(p, r, kappa2 / (denom * denom));

@@ -5,6 +5,7 @@
 #include <tsl/robin_map.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <limits>
 #include <type_traits>
@@ -63,8 +64,10 @@ class VoxelStore {
     /// useful to the caller: voxels whose closest face lies at or beyond it are skipped without a
     /// lookup. That is exact for any caller whose bound is honest, and it skips most of the 27
     /// voxels once a near neighbour has been found. When f returns void, every voxel is visited.
+    /// Returns the distance from p to the nearest face of its voxel: every point closer to p than
+    /// that has the same candidates (detail/candidate_reuse.hpp builds on it).
     template <typename F>
-    void forEachCandidate(const Eigen::Vector3d &p, F &&f) const {
+    double forEachCandidate(const Eigen::Vector3d &p, F &&f) const {
         constexpr bool kPrunes =
             std::is_same_v<std::invoke_result_t<F &, const Eigen::Vector3d &, Label>, double>;
         const Voxel c = toVoxel(p, voxel_size_);
@@ -95,6 +98,7 @@ class VoxelStore {
                 map_.find(Voxel(c.x() + offset[0], c.y() + offset[1], c.z() + offset[2]));
             if (it != map_.end()) visit(it->second);
         }
+        return std::min(low.minCoeff(), high.minCoeff());
     }
 
     /// Erases voxels whose first point is at least `max_distance` from `origin` (KISS-ICP's rule),

@@ -133,8 +133,8 @@ class AdaptiveVoxelMap {
     }
 
     template <typename F>
-    void forEachCandidate(const Eigen::Vector3d &p, F &&f) const {
-        store_.forEachCandidate(p, std::forward<F>(f));
+    double forEachCandidate(const Eigen::Vector3d &p, F &&f) const {
+        return store_.forEachCandidate(p, std::forward<F>(f));
     }
 
     double voxelSize() const { return store_.voxelSize(); }

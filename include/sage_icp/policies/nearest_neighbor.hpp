@@ -6,6 +6,8 @@
 //   template <class Map>
 //   bool find(const Map &, const Eigen::Vector3d &p, Label label, double max_distance,
 //             Eigen::Vector3d &match) const;
+// Optionally a trailing `double *reuse_radius` (see detail/candidate_reuse.hpp), which lets the
+// registration keep a match across iterations.
 // Map::forEachCandidate(p, f) calls f(const Eigen::Vector3d &q, Label) for each candidate; f may
 // return the squared distance beyond which nothing can improve its choice (see voxel_store.hpp).
 #pragma once
@@ -13,6 +15,7 @@
 #include <Eigen/Core>
 #include <limits>
 
+#include "sage_icp/detail/candidate_reuse.hpp"
 #include "sage_icp/labelled_cloud.hpp"
 
 namespace sage_icp {
@@ -23,24 +26,34 @@ struct NearestNeighbor {
     NearestNeighbor() = default;
     explicit NearestNeighbor(const Setting &) {}
 
+    /// With `reuse_radius`, also the radius around p within which the same match would be found
+    /// (detail/candidate_reuse.hpp); the gate must then be re-checked on the exact distance.
     template <class Map>
     bool find(const Map &map,
               const Eigen::Vector3d &p,
               Label /*label*/,
               double max_distance,
-              Eigen::Vector3d &match) const {
+              Eigen::Vector3d &match,
+              double *reuse_radius = nullptr) const {
         // Only neighbours closer than the gate can be accepted, so the gate is the first bound.
-        double best = max_distance * max_distance;
+        // The runner-up's bound (for the radius) is looser: more voxels visited, the same winner.
+        const double gate2 = max_distance * max_distance;
+        double best = gate2, second = gate2;
         bool found = false;
-        map.forEachCandidate(p, [&](const Eigen::Vector3d &q, Label) {
+        const bool runner_up = reuse_radius != nullptr;
+        const double region = detail::visitCandidates(map, p, [&](const Eigen::Vector3d &q, Label) {
             const double d2 = (q - p).squaredNorm();
             if (d2 < best) {
+                second = best;
                 best = d2;
                 match = q;
                 found = true;
+            } else if (d2 < second) {
+                second = d2;
             }
-            return best;
+            return runner_up ? second : best;
         });
+        if (runner_up) *reuse_radius = found ? detail::reuseRadius(best, second, region) : 0.0;
         return found;
     }
 };

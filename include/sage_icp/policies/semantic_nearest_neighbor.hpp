@@ -18,6 +18,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "sage_icp/detail/candidate_reuse.hpp"
 #include "sage_icp/labelled_cloud.hpp"
 
 namespace sage_icp {
@@ -43,35 +44,48 @@ class SemanticNearestNeighbor {
         return (source == target || source == 0 || target == 0) ? gamma0_ : 1.0;
     }
 
+    /// With `reuse_radius`, also the radius around p within which the same match would be found:
+    /// d_se is 1-Lipschitz in p since gamma <= 1 (see detail/candidate_reuse.hpp).
     template <class Map>
     bool find(const Map &map,
               const Eigen::Vector3d &p,
               Label label,
               double max_distance,
-              Eigen::Vector3d &match) const {
+              Eigen::Vector3d &match,
+              double *reuse_radius = nullptr) const {
         // Compare gamma^2 |p - q|^2: the same order as gamma |p - q| without a square root.
         // A candidate at plain squared distance d2 has gamma^2 d2 >= gamma0^2 d2, so none at or
-        // beyond best_se2 / gamma0^2 can win: that is the pruning bound handed back to the map
-        // (voxel_store.hpp), and it leaves the choice, ties included, exactly as without it.
+        // beyond bound / gamma0^2 can win (or be the runner-up): that is the pruning bound handed
+        // back to the map (voxel_store.hpp), and it leaves the choice, ties included, exactly as
+        // without it; the runner-up's bound is looser and visits more voxels, same winner.
         // best_se2 starts at the gate g^2: a candidate with se2 >= g^2 has d2 >= se2 >= g^2 and
         // would be rejected by the gate, and if such a candidate were the overall winner, every
         // candidate would have se2 >= g^2 and be rejected too. So ignoring them changes no result.
         const double gate2 = max_distance * max_distance;
-        double best_se2 = gate2;
+        double best_se2 = gate2, second_se2 = gate2;
         double best_d2 = std::numeric_limits<double>::infinity();
         const bool source_unlabeled = label == 0;
-        map.forEachCandidate(p, [&](const Eigen::Vector3d &q, Label l) {
-            const double d2 = (q - p).squaredNorm();
-            const bool same = (l == label) | (l == 0) | source_unlabeled;
-            const double se2 = same ? gamma0_squared_ * d2 : d2;
-            if (se2 < best_se2) {
-                best_se2 = se2;
-                best_d2 = d2;
-                match = q;
-            }
-            return best_se2 * inverse_gamma0_squared_;
-        });
-        return best_d2 < gate2;
+        const bool runner_up = reuse_radius != nullptr;
+        const double region =
+            detail::visitCandidates(map, p, [&](const Eigen::Vector3d &q, Label l) {
+                const double d2 = (q - p).squaredNorm();
+                const bool same = (l == label) | (l == 0) | source_unlabeled;
+                const double se2 = same ? gamma0_squared_ * d2 : d2;
+                if (se2 < best_se2) {
+                    second_se2 = best_se2;
+                    best_se2 = se2;
+                    best_d2 = d2;
+                    match = q;
+                } else if (se2 < second_se2) {
+                    second_se2 = se2;
+                }
+                return (runner_up ? second_se2 : best_se2) * inverse_gamma0_squared_;
+            });
+        const bool found = best_d2 < gate2;
+        if (runner_up) {
+            *reuse_radius = found ? detail::reuseRadius(best_se2, second_se2, region) : 0.0;
+        }
+        return found;
     }
 
     double gamma0() const { return gamma0_; }

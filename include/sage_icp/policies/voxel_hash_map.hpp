@@ -6,7 +6,8 @@
 //   struct Setting;   MapPolicy(const Setting &, double pipeline_voxel_size, double max_range);
 //   template <class Labels>
 //   void update(const LabelledCloud &world_points, const Eigen::Vector3d &origin, const Labels &);
-//   template <class F> void forEachCandidate(const Eigen::Vector3d &p, F &&f) const;
+//   template <class F> double forEachCandidate(const Eigen::Vector3d &p, F &&f) const;
+//     (returns a radius within which p's candidates are the same; 0, or void, when unknown)
 //   bool empty() const;  std::size_t numVoxels() const, numPoints() const;
 //   LabelledCloud points() const;  void clear();
 #pragma once
@@ -40,8 +41,8 @@ class VoxelHashMap {
     }
 
     template <typename F>
-    void forEachCandidate(const Eigen::Vector3d &p, F &&f) const {
-        store_.forEachCandidate(p, std::forward<F>(f));
+    double forEachCandidate(const Eigen::Vector3d &p, F &&f) const {
+        return store_.forEachCandidate(p, std::forward<F>(f));
     }
 
     double voxelSize() const { return store_.voxelSize(); }

@@ -1,0 +1,57 @@
+// Reusing a source point's correspondence across ICP iterations without changing it.
+//
+// Between Gauss-Newton iterations a source point moves by m = |p' - p|, a few millimetres once ICP
+// is close. An association metric d(q, p') that is 1-Lipschitz in p' (the Euclidean distance, and
+// SAA's gamma |p' - q| with gamma <= 1) changes by at most m for every candidate q. So if, at p,
+// the winner q1 beat every other candidate (and the gate) by more than 2 m, it still wins at p',
+// and the full search would return q1 again, provided p' has the same candidates (the same voxel
+// neighbourhood). The association policies report that radius; the registration re-searches only
+// the points that moved beyond it and re-checks the gate on the exact distance. Poses are
+// bit-identical to searching every point in every iteration.
+#pragma once
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <type_traits>
+#include <utility>
+
+namespace sage_icp::detail {
+
+/// Absolute slack [m] taken off every reuse radius: covers the rounding of the distances, of the
+/// transformed points and of the voxel index (1 um, far below any sensor's noise).
+inline constexpr double kReuseSlack = 1e-6;
+
+/// Map::forEachCandidate's radius of unchanged candidates; 0 (never reuse) for maps that return
+/// nothing.
+template <class Map, class F>
+double visitCandidates(const Map &map, const Eigen::Vector3d &p, F &&f) {
+    if constexpr (std::is_same_v<decltype(map.forEachCandidate(p, std::forward<F>(f))), double>) {
+        return map.forEachCandidate(p, std::forward<F>(f));
+    } else {
+        map.forEachCandidate(p, std::forward<F>(f));
+        return 0.0;
+    }
+}
+
+/// How far p may move with the same winner: half its lead over the runner-up (both squared
+/// metric values, the runner-up capped at the squared gate), and no farther than its candidates
+/// stay the same (`region`). Zero or negative: do not reuse.
+inline double reuseRadius(double best2, double second2, double region) {
+    const double lead = 0.5 * (std::sqrt(second2) - std::sqrt(best2));
+    return std::min(lead, region) - kReuseSlack;
+}
+
+/// One source point's cached correspondence: valid while the point stays within `radius` of
+/// `at`.
+struct ReusableMatch {
+    Eigen::Vector3d at = Eigen::Vector3d::Zero();
+    Eigen::Vector3d match = Eigen::Vector3d::Zero();
+    double radius = -1.0;  ///< < 0: nothing cached
+
+    bool covers(const Eigen::Vector3d &p) const {
+        return radius > 0.0 && (p - at).squaredNorm() <= radius * radius;
+    }
+};
+
+}  // namespace sage_icp::detail
