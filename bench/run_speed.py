@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
-"""Speed runner: ms per frame on the real KITTI frames (the issue's targets) and the per-stage times
-of whole simulated 64 x 2048 frames (the paper's Table II), 1 and 2 threads; writes its section of
-bench/RESULTS.md (between the speed markers, leaving the rest of the file as it is).
+"""Speed runner: ms per frame on the real KITTI frames (the issue's targets), the per-stage times
+of whole simulated 64 x 2048 frames (the paper's Table II), 1 and 2 threads, and the growth of
+frame and microbenchmark times with input size; writes its section of bench/RESULTS.md (between
+the speed markers, leaving the rest of the file as it is).
 
     python3 bench/run_speed.py [--build build] [--reps 7] [--output bench/RESULTS.md]
 
@@ -55,6 +56,43 @@ def table_two(build):
     return rows
 
 
+def growth_rows(build):
+    """Per-item time at the smallest and largest size of every swept microbenchmark."""
+    rows = []
+    for binary in ["bench_association", "bench_downsample", "bench_map_update",
+                   "bench_dynamic_removal"]:
+        out = subprocess.run([str(build / "bench" / binary), "--benchmark_format=json"],
+                             capture_output=True, text=True, check=True).stdout
+        families = {}
+        rms = {}
+        for b in json.loads(out)["benchmarks"]:
+            # Drop Google Benchmark's option suffixes (/min_time:0.200, /real_time) from names.
+            name = re.sub(r"/(min_time|iterations|repetitions):[\d.]+|/real_time", "", b["name"])
+            if b.get("run_type") == "aggregate" and b.get("aggregate_name") == "RMS":
+                rms[name[:-len("_RMS")]] = b["rms"]
+            elif b.get("run_type") == "iteration" and b.get("items_per_second"):
+                family, _, size = name.rpartition("/")
+                if size.isdigit():
+                    families.setdefault(family, []).append((int(size), 1e9 / b["items_per_second"]))
+        for family, sizes in families.items():
+            if len(sizes) < 2:
+                continue
+            (n0, t0), (n1, t1) = sizes[0], sizes[-1]
+            rows.append((binary, family, n0, n1, t0, t1, rms.get(family, float("nan"))))
+    return rows
+
+
+def frame_growth(build):
+    out = subprocess.run([str(build / "bench" / "bench_frame"), "--benchmark_format=json"],
+                         capture_output=True, text=True, check=True).stdout
+    rows = []
+    for b in json.loads(out)["benchmarks"]:
+        if b.get("run_type") == "iteration":
+            rows.append((b["name"].split("/")[1], int(b["name"].split("/")[2]), b["real_time"],
+                         b.get("points", 0)))
+    return rows
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -93,6 +131,21 @@ def main():
     for name, total, st, points in table_two(args.build):
         lines.append(f"| {name} | {total:.2f} | " + " | ".join(f"{v:.2f}" for v in st) +
                      f" | {points:.0f} |")
+    lines += ["", "Growth with input size: whole frames (`build/bench/bench_frame`, 64 x C "
+              "simulated scans, ground-truth labels; ms per frame and per 100k input points):", "",
+              "| benchmark | columns | points | ms / frame | ms / 100k points |",
+              "|---|---|---|---|---|"]
+    for name, columns, total, points in frame_growth(args.build):
+        lines.append(f"| {name} | {columns} | {points:.0f} | {total:.2f} | "
+                     f"{100000.0 * total / points:.2f} |")
+    lines += ["", "Microbenchmarks swept over input size (`build/bench/bench_*`; time per item "
+              "from Google Benchmark's items_per_second at the smallest and largest size; "
+              "ratio 1 = linear; RMS: relative error of its O(N) fit):", "",
+              "| binary | benchmark | N | ns / item at smallest N | at largest N | ratio | "
+              "O(N) RMS |", "|---|---|---|---|---|---|---|"]
+    for binary, family, n0, n1, t0, t1, rms in growth_rows(args.build):
+        lines.append(f"| {binary} | {family} | {n0}-{n1} | {t0:.1f} | {t1:.1f} | {t1 / t0:.2f} | "
+                     f"{rms:.2f} |")
     lines += ["", END]
 
     text = args.output.read_text() if args.output.exists() else "# Accuracy and speed results\n"
