@@ -42,13 +42,17 @@ def kitti_runs(build, config, threads, reps):
     return medians, {k: statistics.median(v) for k, v in stages.items()}
 
 
-def table_two(build):
-    out = subprocess.run(
-        [str(build / "bench" / "bench_frame"), "--benchmark_format=json",
-         "--benchmark_filter=/2048/"], capture_output=True, text=True, check=True).stdout
+def bench_frame(build):
+    """Every bench_frame iteration row (64 x 512, 1024 and 2048 scans), from one run."""
+    out = subprocess.run([str(build / "bench" / "bench_frame"), "--benchmark_format=json"],
+                         capture_output=True, text=True, check=True).stdout
+    return [b for b in json.loads(out)["benchmarks"] if b.get("run_type") == "iteration"]
+
+
+def table_two(frames):
     rows = []
-    for b in json.loads(out)["benchmarks"]:
-        if b.get("run_type") != "iteration":
+    for b in frames:
+        if b["name"].split("/")[2] != "2048":
             continue
         rows.append((b["name"].split("/")[1], b["real_time"],
                      [b.get(k, float("nan")) for k in ["pre_ms", "rdi_ms", "ds_ms", "reg_ms",
@@ -82,15 +86,9 @@ def growth_rows(build):
     return rows
 
 
-def frame_growth(build):
-    out = subprocess.run([str(build / "bench" / "bench_frame"), "--benchmark_format=json"],
-                         capture_output=True, text=True, check=True).stdout
-    rows = []
-    for b in json.loads(out)["benchmarks"]:
-        if b.get("run_type") == "iteration":
-            rows.append((b["name"].split("/")[1], int(b["name"].split("/")[2]), b["real_time"],
-                         b.get("points", 0)))
-    return rows
+def frame_growth(frames):
+    return [(b["name"].split("/")[1], int(b["name"].split("/")[2]), b["real_time"],
+             b.get("points", 0)) for b in frames]
 
 
 def main():
@@ -128,14 +126,15 @@ def main():
               "benchmark's frames, ground-truth labels):", "",
               "| benchmark | ms / frame | preprocess | RDI | downsample | registration | "
               "map update | points |", "|---|---|---|---|---|---|---|---|"]
-    for name, total, st, points in table_two(args.build):
+    frames = bench_frame(args.build)
+    for name, total, st, points in table_two(frames):
         lines.append(f"| {name} | {total:.2f} | " + " | ".join(f"{v:.2f}" for v in st) +
                      f" | {points:.0f} |")
     lines += ["", "Growth with input size: whole frames (`build/bench/bench_frame`, 64 x C "
               "simulated scans, ground-truth labels; ms per frame and per 100k input points):", "",
               "| benchmark | columns | points | ms / frame | ms / 100k points |",
               "|---|---|---|---|---|"]
-    for name, columns, total, points in frame_growth(args.build):
+    for name, columns, total, points in frame_growth(frames):
         lines.append(f"| {name} | {columns} | {points:.0f} | {total:.2f} | "
                      f"{100000.0 * total / points:.2f} |")
     lines += ["", "Microbenchmarks swept over input size (`build/bench/bench_*`; time per item "
