@@ -11,8 +11,9 @@
 #       -fno-sanitize-recover=all, -O1 -g with assertions on (Eigen's
 #       included), in build-asan.
 #       Runs every ctest test except the packaging ones, which build consumer projects and test
-#       the install, not the code, and the long odometry runs (-LE "packaging|long"), whose code
-#       the shorter tests cover. LeakSanitizer is on (ASan's default on Linux).
+#       the install, not the code, and the long runs (-LE "packaging|long": odometry over hundreds
+#       of frames, statistics over many simulated scans), whose code the shorter tests cover.
+#       LeakSanitizer is on (ASan's default on Linux).
 # tsan: clang++ (CXX_TSAN) with LLVM's libomp (-fopenmp=libomp) and its Archer tool
 #       (libarcher.so, loaded through OMP_TOOL_LIBRARIES), which tells TSan about OpenMP's
 #       barriers and reductions; GCC's libgomp is not instrumented and gives false positives.

@@ -18,6 +18,8 @@ import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
+from simulator_output import kitti_correction_flags
+
 ROOT = Path(__file__).resolve().parent.parent
 DATA = Path(os.environ.get("SAGE_ICP_DATA_DIR", ROOT.parent / "shared" / "data"))
 
@@ -64,9 +66,18 @@ NOISE = ["uniform:0.1", "uniform:0.2", "uniform:0.3", "confusion"]
 # label-noise sweep (every noise model) on `sage`. kiss ignores labels: one run per sequence.
 ABLATION_LABELS = ["gt", "labels_uniform_20"]
 COLUMNS = 1024
-SPEED_BEGIN, SPEED_END = "<!-- speed:begin -->", "<!-- speed:end -->"  # bench/run_speed.py
-# This runner's part of RESULTS.md; everything outside the markers (speed, memory) is kept.
-BEGIN, END = "<!-- accuracy:begin -->", "<!-- accuracy:end -->"
+
+
+def markers(sequence_set, variant):
+    """This runner's part of RESULTS.md, one per sequence set and simulator variant; everything
+    outside the markers (speed, memory, the other sets) is kept."""
+    tag = "accuracy" if (sequence_set, variant) == ("original", "default") else \
+        f"accuracy:{sequence_set}:{variant}"
+    return f"<!-- {tag}:begin -->", f"<!-- {tag}:end -->"
+
+
+def variant(sim_args):
+    return "-".join(a.strip("-") for a in sim_args) or "default"
 
 
 def noise_dir(spec):
@@ -156,8 +167,7 @@ def main():
     sim = args.sim or args.build / "simulator" / "sage_icp_sim"
     sim_args = args.sim_args.split()
     configs = args.configs.split(",")
-    variant = "-".join(a.strip("-") for a in sim_args) or "default"
-    cache = args.cache / args.set / variant / ("quick" if args.quick else "full")
+    cache = args.cache / args.set / variant(sim_args) / ("quick" if args.quick else "full")
     cache.mkdir(parents=True, exist_ok=True)
     started = datetime.datetime.now()
     if args.rdi_only:
@@ -176,14 +186,7 @@ def main():
             sweep = NOISE if args.noise_sweep else ["confusion"]
             runs += [("sage", noise_dir(n)) for n in sweep
                      if noise_dir(n) not in ABLATION_LABELS and "sage" in configs]
-            # The simulator's default output carries KITTI's vertical-angle error, which the tool's
-            # default correction undoes; without it (--ideal, or --errors without it) the
-            # correction would be wrong (simulator/README.md).
-            vertical = "--ideal" not in sim_args and (
-                "--errors" not in sim_args or
-                "vertical-angle" in sim_args[sim_args.index("--errors") + 1] or
-                sim_args[sim_args.index("--errors") + 1] == "all")
-            extra = ([] if vertical else ["--no-kitti-correction"]) + (
+            extra = kitti_correction_flags(sim_args) + (
                 ["--frames", "200"] if args.quick else [])
             for config, labels in runs:
                 # Noisy labels cost 2-4x per frame (more points survive class-wise downsampling).
@@ -268,8 +271,9 @@ def write(args, results, started, extra):
     commit = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"],
                             capture_output=True, text=True).stdout.strip()
     minutes = (datetime.datetime.now() - started).total_seconds() / 60
+    begin, end = markers(args.set, variant(args.sim_args.split()))
     lines = [
-        BEGIN,
+        begin,
         f"Produced by `python3 bench/run_accuracy.py{' --quick' if args.quick else ''}` on "
         f"{started:%Y-%m-%d} ({minutes:.1f} min), commit {commit}.",
         f"Machine: {machine()}.",
@@ -295,15 +299,15 @@ def write(args, results, started, extra):
                          f"{r['median_ms']:.2f} | {r['p95_ms']:.2f} | {r['rss_mb']:.0f} |")
         lines.append("")
     lines += robustness(results)
-    section = "\n".join(lines + extra + [END])
+    section = "\n".join(lines + extra + [end])
     # Replace this runner's section; keep the rest of the file (run_speed.py's section, notes).
     old = args.output.read_text() if args.output.exists() else ""
-    if BEGIN in old and END in old:
-        text = old.split(BEGIN, 1)[0] + section + old.split(END, 1)[1]
+    if begin in old and end in old:
+        text = old.split(begin, 1)[0] + section + old.split(end, 1)[1]
+    elif old:
+        text = old.rstrip("\n") + "\n\n" + section + "\n"
     else:
         text = "# Accuracy and speed results\n\n" + section + "\n"
-        if SPEED_BEGIN in old and SPEED_END in old:
-            text += "\n" + SPEED_BEGIN + old.split(SPEED_BEGIN, 1)[1].split(SPEED_END, 1)[0] + SPEED_END + "\n"
     args.output.write_text(text)
     print(f"wrote {args.output}")
 

@@ -23,6 +23,8 @@ import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
+from simulator_output import kitti_correction_flags
+
 ROOT = Path(__file__).resolve().parent.parent
 DATA = Path(os.environ.get("SAGE_ICP_DATA_DIR", ROOT.parent / "shared" / "data"))
 
@@ -86,12 +88,8 @@ def one(args, sequence, condition):
                 "--frames", str(args.frames)]
     sim_out = run(cmd)
     fps = float(re.search(r"frames_per_s=([\d.]+)", sim_out).group(1))
-    vertical = "--ideal" not in sim_args and (
-        "--errors" not in sim_args or "vertical-angle" in sim_args[sim_args.index("--errors") + 1])
     kiss = [args.build / "examples" / "sage_icp_kitti", out, "--config", "kiss", "--labels", "none",
-            "--threads", "1", "--output", out / "kiss.txt"]
-    if not vertical:
-        kiss.append("--no-kitti-correction")
+            "--threads", "1", "--output", out / "kiss.txt", *kitti_correction_flags(sim_args)]
     kiss_out = run(kiss)
     t, r, _ = metric(kiss_out)
     iters = float(re.search(r"icp_iterations mean=([\d.]+)", kiss_out).group(1))

@@ -21,8 +21,9 @@ target_compile_definitions(sage_icp_tests PRIVATE
   SAGE_ICP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SAGE_ICP_BINARY_DIR="${PROJECT_BINARY_DIR}")
 catch_discover_tests(sage_icp_tests TEST_SPEC "~[long]" WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-# Long odometry runs (Catch tag [long]) carry the ctest label `long`, so that the sanitizer job,
-# where they would take many times their normal minute or two, can leave them out (-LE long).
+# Long runs (Catch tag [long]: odometry over hundreds of frames, statistics over many simulated
+# scans) carry the ctest label `long`, so that the sanitizer job, where they take 15-20x their
+# normal time, can leave them out (-LE long); shorter tests cover the same code.
 catch_discover_tests(sage_icp_tests TEST_SPEC "[long]" WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
   PROPERTIES LABELS long)
 

@@ -363,7 +363,7 @@ void scoreRdi(
 }  // namespace
 
 TEST_CASE("RDI on simulated urban and highway scans: moving removed, parked kept",
-          "[rdi][simulator]") {
+          "[rdi][simulator][long]") {
     // Pooled over several worlds (4 scans each, 2.5 s apart): one row of parked cars right beside
     // the ego can hold more points than all the others of a sequence, so one world is a poor
     // sample (single urban worlds range from 71 % to 99 % parked kept). Highway worlds have no

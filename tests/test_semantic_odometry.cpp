@@ -270,7 +270,7 @@ TEST_CASE("Odometry on 1000 frames of a simulated highway in heavy traffic: sage
 
 #ifdef SAGE_ICP_HAVE_SIMULATOR
 TEST_CASE("Regression (issue 14): on the README demo's urban drive sage does not lose to kiss",
-          "[odometry][simulator][regression]") {
+          "[odometry][simulator][regression][long]") {
     // The README demo (`sage_icp_sim --preset urban --length-m 300 --seed 1`, 64 x 1024), first
     // 200 frames, ground-truth labels. With the paper's Table I (sage-paper) class-wise
     // downsampling kept road on a 0.9 m source grid (42 % of the source); the ground rings'

@@ -60,7 +60,7 @@ TEST_CASE("64 x 2048 scans have 90k to 130k points on every preset", "[simulator
     }
 }
 
-TEST_CASE("label histograms resemble SemanticKITTI for each preset", "[simulator]") {
+TEST_CASE("label histograms resemble SemanticKITTI for each preset", "[simulator][long]") {
     const auto histogram = [](sim::Preset preset) {
         const sim::Trajectory traj = sim::generateTrajectory(preset, 500.0, 5);
         const sim::World world = makeWorld(preset, traj, 5);
@@ -164,7 +164,7 @@ TEST_CASE("moving vehicles move between frames, parked ones do not", "[simulator
     CHECK(moved >= 2);
 }
 
-TEST_CASE("traffic density scales the moving vehicles and nothing else", "[simulator]") {
+TEST_CASE("traffic density scales the moving vehicles and nothing else", "[simulator][long]") {
     const sim::Trajectory traj = sim::generateTrajectory(sim::Preset::kHighway, 400.0, 6);
     const auto scans = [&](double density) {
         sim::WorldConfig config;

@@ -349,14 +349,7 @@ TEST_CASE("dataset-compensated sweeps: no times, on the ground when the estimate
     sim::WorldConfig config = sim::WorldConfig::ideal(sim::Preset::kCountry, 8);
     config.moving_traffic = false;
     const sim::World world(config, traj);
-    // The frame turning fastest.
-    std::size_t i = 1;
-    double fastest = 0.0;
-    for (std::size_t k = 1; k < traj.poses.size(); ++k) {
-        const double turn = sage_icp::rotationAngle(traj.poses[k - 1].inverse() * traj.poses[k]);
-        if (turn > fastest) fastest = turn;
-        if (turn == fastest) i = k;
-    }
+    const std::size_t i = sage_icp::test::fastestTurningFrame(traj);
     const auto worst_off_ground = [&](double motion_error) {
         sim::SensorConfig sensor = exactSensor(sim::SensorErrors::none());
         sensor.compensation_motion_error = motion_error;

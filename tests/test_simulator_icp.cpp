@@ -9,6 +9,7 @@
 #include "sage_icp/se3.hpp"
 #include "sage_icp_sim/labels.hpp"
 #include "sage_icp_sim/simulator.hpp"
+#include "test_simulator_support.hpp"
 
 namespace sim = sage_icp::sim;
 using namespace sim::label;
@@ -67,16 +68,7 @@ TEST_CASE("distorted sweeps follow the constant-velocity model the core deskews 
     sensor.columns = 1024;
     sensor.range_noise = 0.0;
     const sim::Simulator simulator(world, sensor);
-    // The frame turning fastest.
-    std::size_t i = 1;
-    double fastest = 0.0;
-    for (std::size_t k = 1; k < traj.poses.size(); ++k) {
-        const double turn = sage_icp::rotationAngle(traj.poses[k - 1].inverse() * traj.poses[k]);
-        if (turn > fastest) {
-            fastest = turn;
-            i = k;
-        }
-    }
+    const std::size_t i = sage_icp::test::fastestTurningFrame(traj);
     const sim::Scan scan = simulator.scanFrame(traj, i, true);
     REQUIRE(scan.times.size() == scan.size());
     const sage_icp::Vector6d xi = sage_icp::se3Log(traj.poses[i - 1].inverse() * traj.poses[i]);

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "sage_icp/se3.hpp"
 #include "sage_icp_sim/labels.hpp"
 #include "sage_icp_sim/simulator.hpp"
 
@@ -62,6 +63,21 @@ inline std::filesystem::path freshTempDir(const std::string &name) {
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir);
     return dir;
+}
+
+// The frame (>= 1) whose motion from the previous one turns the most: where motion distortion and
+// its compensation are largest.
+inline std::size_t fastestTurningFrame(const sim::Trajectory &traj) {
+    std::size_t fastest = 1;
+    double most = 0.0;
+    for (std::size_t k = 1; k < traj.poses.size(); ++k) {
+        const double turn = rotationAngle(traj.poses[k - 1].inverse() * traj.poses[k]);
+        if (turn > most) {
+            most = turn;
+            fastest = k;
+        }
+    }
+    return fastest;
 }
 
 }  // namespace sage_icp::test

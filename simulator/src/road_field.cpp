@@ -119,43 +119,42 @@ RoadField::RoadField(const Path &path,
     tiles_y_ = static_cast<int>(std::ceil((hi.y() + band - origin_.y()) / tile_size));
     tile_index_.assign(static_cast<std::size_t>(tiles_x_) * static_cast<std::size_t>(tiles_y_), -1);
 
+    // Calls visit(tx, ty) for the tiles of the grid that the square of half-side r around c
+    // overlaps.
+    const auto for_tiles_around = [&](const Eigen::Vector2d &c, double r, auto &&visit) {
+        const auto tile = [&](double v, double o) {
+            return static_cast<int>(std::floor((v - o) / tile_size));
+        };
+        const int x1 = std::min(tiles_x_ - 1, tile(c.x() + r, origin_.x()));
+        const int y1 = std::min(tiles_y_ - 1, tile(c.y() + r, origin_.y()));
+        for (int tx = std::max(0, tile(c.x() - r, origin_.x())); tx <= x1; ++tx)
+            for (int ty = std::max(0, tile(c.y() - r, origin_.y())); ty <= y1; ++ty) visit(tx, ty);
+    };
+
     // Tiles near one of the `near` points (all of them without any), marked on the tile grid.
     std::vector<char> wanted(
         static_cast<std::size_t>(tiles_x_) * static_cast<std::size_t>(tiles_y_),
         near.empty() ? 1 : 0);
     for (const Eigen::Vector2d &c : near) {
-        const double r = near_radius;
-        const int x0 = static_cast<int>(std::floor((c.x() - r - origin_.x()) / tile_size));
-        const int x1 = static_cast<int>(std::floor((c.x() + r - origin_.x()) / tile_size));
-        const int y0 = static_cast<int>(std::floor((c.y() - r - origin_.y()) / tile_size));
-        const int y1 = static_cast<int>(std::floor((c.y() + r - origin_.y()) / tile_size));
-        for (int tx = std::max(0, x0); tx <= std::min(tiles_x_ - 1, x1); ++tx) {
-            for (int ty = std::max(0, y0); ty <= std::min(tiles_y_ - 1, y1); ++ty) {
-                const Eigen::Vector2d lo_corner = origin_ + tile_size * Eigen::Vector2d(tx, ty);
-                const Eigen::Vector2d nearest = c.cwiseMax(lo_corner).cwiseMin(
-                    lo_corner + Eigen::Vector2d::Constant(tile_size));
-                if ((nearest - c).norm() <= r)
-                    wanted[static_cast<std::size_t>(ty) * tiles_x_ + tx] = 1;
-            }
-        }
+        for_tiles_around(c, near_radius, [&](int tx, int ty) {
+            const Eigen::Vector2d lo_corner = origin_ + tile_size * Eigen::Vector2d(tx, ty);
+            const Eigen::Vector2d nearest =
+                c.cwiseMax(lo_corner).cwiseMin(lo_corner + Eigen::Vector2d::Constant(tile_size));
+            if ((nearest - c).norm() <= near_radius)
+                wanted[static_cast<std::size_t>(ty) * tiles_x_ + tx] = 1;
+        });
     }
 
     // Tiles whose square comes within `band` of a centre-line sample.
     std::vector<int> covered;
     for (const Eigen::Vector2d &c : centre) {
-        const int x0 = static_cast<int>(std::floor((c.x() - band - origin_.x()) / tile_size));
-        const int x1 = static_cast<int>(std::floor((c.x() + band - origin_.x()) / tile_size));
-        const int y0 = static_cast<int>(std::floor((c.y() - band - origin_.y()) / tile_size));
-        const int y1 = static_cast<int>(std::floor((c.y() + band - origin_.y()) / tile_size));
-        for (int tx = std::max(0, x0); tx <= std::min(tiles_x_ - 1, x1); ++tx) {
-            for (int ty = std::max(0, y0); ty <= std::min(tiles_y_ - 1, y1); ++ty) {
-                int &idx = tile_index_[static_cast<std::size_t>(ty) * tiles_x_ + tx];
-                if (idx < 0 && wanted[static_cast<std::size_t>(ty) * tiles_x_ + tx]) {
-                    idx = static_cast<int>(covered.size());
-                    covered.push_back(ty * tiles_x_ + tx);
-                }
+        for_tiles_around(c, band, [&](int tx, int ty) {
+            int &idx = tile_index_[static_cast<std::size_t>(ty) * tiles_x_ + tx];
+            if (idx < 0 && wanted[static_cast<std::size_t>(ty) * tiles_x_ + tx]) {
+                idx = static_cast<int>(covered.size());
+                covered.push_back(ty * tiles_x_ + tx);
             }
-        }
+        });
     }
     constexpr int kNodes = kTile + 1;
     nodes_.resize(covered.size() * kNodes * kNodes);

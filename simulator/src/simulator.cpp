@@ -306,10 +306,13 @@ Scan Simulator::scanFrame(const Trajectory &trajectory, std::size_t i, MotionMod
         previous = pose;
     }
     if (motion == MotionModel::kDistorted) return scan(pose, frame, &previous);
-    // The dataset's motion estimate is off by a slowly varying share of the motion.
+    // The dataset's motion estimate is off by a slowly varying share of the motion, varying on the
+    // time scale of its ground-truth pose error (same source: the GPS/INS).
+    const PoseNoise timescale;
     const double error =
         sensor_.compensation_motion_error *
-        slowNoise(world_.config().seed, 100, static_cast<double>(frame) / kFrameRate, 10.0, 60.0);
+        slowNoise(world_.config().seed, 100, static_cast<double>(frame) / kFrameRate,
+                  timescale.min_period_s, timescale.max_period_s);
     return scan(pose, frame, &previous, 1.0 + error);
 }
 

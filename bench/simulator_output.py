@@ -1,0 +1,17 @@
+"""What the bench runners need to know about `sage_icp_sim` output made with given flags."""
+
+
+def has_vertical_angle_error(sim_args):
+    """Whether output of `sage_icp_sim ... SIM_ARGS` carries KITTI's vertical-angle error, which
+    `sage_icp_kitti`'s default KITTI correction undoes (otherwise it needs --no-kitti-correction;
+    simulator/README.md). An explicit --errors list wins over --ideal, in any order, as in the
+    simulator."""
+    if "--errors" in sim_args:
+        sources = sim_args[sim_args.index("--errors") + 1].split(",")
+        return "all" in sources or "vertical-angle" in sources
+    return "--ideal" not in sim_args
+
+
+def kitti_correction_flags(sim_args):
+    """The `sage_icp_kitti` flags that match the simulator flags."""
+    return [] if has_vertical_angle_error(sim_args) else ["--no-kitti-correction"]
