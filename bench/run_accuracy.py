@@ -10,6 +10,7 @@ metric, final-position error, per-frame time and peak memory (ru_maxrss) are col
 """
 import argparse
 import datetime
+import math
 import os
 import platform
 import re
@@ -68,11 +69,11 @@ ABLATION_LABELS = ["gt", "labels_uniform_20"]
 COLUMNS = 1024
 
 
-def markers(sequence_set, variant):
-    """This runner's part of RESULTS.md, one per sequence set and simulator variant; everything
-    outside the markers (speed, memory, the other sets) is kept."""
-    tag = "accuracy" if (sequence_set, variant) == ("original", "default") else \
-        f"accuracy:{sequence_set}:{variant}"
+def markers(sequence_set, variant, odometer=False):
+    """This runner's part of RESULTS.md, one per sequence set, simulator variant and start;
+    everything outside the markers (speed, memory, the other sets) is kept."""
+    tag = "accuracy" if (sequence_set, variant, odometer) == ("original", "default", False) else \
+        f"accuracy:{sequence_set}:{variant}" + (":odometer" if odometer else "")
     return f"<!-- {tag}:begin -->", f"<!-- {tag}:end -->"
 
 
@@ -128,9 +129,19 @@ def generate(sim, sim_args, cache, name, preset, traj, first, frames, seed):
     return out
 
 
-def odometry(build, seq, config, labels, extra=()):
+def first_step(seq):
+    """Distance [m] between the first two exact poses of a simulated sequence: what the car's
+    odometer says about its motion at the start (poses.txt when there are no exact poses)."""
+    file = seq / "poses_exact.txt" if (seq / "poses_exact.txt").exists() else seq / "poses.txt"
+    with open(file) as f:
+        a, b = ([float(v) for v in f.readline().split()] for _ in range(2))
+    return math.dist((a[3], a[7], a[11]), (b[3], b[7], b[11]))
+
+
+def odometry(build, seq, out_dir, config, labels, extra=(), suffix=""):
+    # Results go to out_dir: never into the shared (read-only) data.
     cmd = [str(build / "examples" / "sage_icp_kitti"), str(seq), "--output",
-           str(seq / f"result_{config}_{labels}.txt"), "--config", config, "--labels", labels,
+           str(out_dir / f"result_{config}_{labels}{suffix}.txt"), "--config", config, "--labels", labels,
            "--threads", "1", *extra]
     out, rss = run_measured(cmd)
     r = parse(out)
@@ -156,6 +167,11 @@ def main():
     ap.add_argument("--configs", default=",".join(CONFIGS), help="comma-separated configurations")
     ap.add_argument("--noise-sweep", action="store_true",
                     help="also run sage on every noise model (default: gt, 20 %% uniform, confusion)")
+    ap.add_argument("--odometer", action="store_true",
+                    help="start every simulated run from the car's known motion between the first "
+                         "two frames (sage_icp_kitti --initial-motion, from the exact poses); "
+                         "without it a sequence that starts faster than any KITTI sequence does "
+                         "(<= 1 m per frame) can measure the start from rest, not drift")
     ap.add_argument("--rdi-only", action="store_true",
                     help="only score RDI on the cached sequences and append that table")
     args = ap.parse_args()
@@ -187,18 +203,22 @@ def main():
             runs += [("sage", noise_dir(n)) for n in sweep
                      if noise_dir(n) not in ABLATION_LABELS and "sage" in configs]
             extra = kitti_correction_flags(sim_args) + (
-                ["--frames", "200"] if args.quick else [])
+                ["--frames", "200"] if args.quick else []) + (
+                ["--initial-motion", f"{first_step(seq):.4f}"] if args.odometer else [])
             for config, labels in runs:
                 # Noisy labels cost 2-4x per frame (more points survive class-wise downsampling).
                 cost = frames * (1 if config in GEOMETRY else 3 if labels == "gt" else 8)
-                planned.append(((name, config, labels), seq, extra, cost))
+                planned.append(((name, config, labels), seq, seq, extra, cost))
         kitti = DATA / "kitti" / "sequences" / "00"
+        real_out = cache / "kitti-00"
+        real_out.mkdir(exist_ok=True)
         for config in configs:
-            planned.append((("kitti-00 (real, 11 frames)", config, "none"), kitti, [], 0))
+            planned.append((("kitti-00 (real, 11 frames)", config, "none"), kitti, real_out, [], 0))
         # Longest first, so that the two workers finish together; the table keeps the plan order.
         futures = {}
-        for key, seq, extra, _ in sorted(planned, key=lambda p: -p[3]):
-            futures[key] = pool.submit(odometry, args.build, seq, key[1], key[2], extra)
+        for key, seq, out_dir, extra, _ in sorted(planned, key=lambda p: -p[4]):
+            futures[key] = pool.submit(odometry, args.build, seq, out_dir, key[1], key[2], extra,
+                                       "_odometer" if args.odometer else "")
         results = []
         for key, *_ in planned:
             results.append((key, futures[key].result()))
@@ -271,7 +291,7 @@ def write(args, results, started, extra):
     commit = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"],
                             capture_output=True, text=True).stdout.strip()
     minutes = (datetime.datetime.now() - started).total_seconds() / 60
-    begin, end = markers(args.set, variant(args.sim_args.split()))
+    begin, end = markers(args.set, variant(args.sim_args.split()), args.odometer)
     lines = [
         begin,
         f"Produced by `python3 bench/run_accuracy.py{' --quick' if args.quick else ''}` on "
@@ -279,7 +299,8 @@ def write(args, results, started, extra):
         f"Machine: {machine()}.",
         "",
         f"Sequence set `{args.set}`, simulator `{args.sim or 'BUILD/simulator/sage_icp_sim'}` "
-        f"{args.sim_args or '(default output)'}.",
+        f"{args.sim_args or '(default output)'}"
+        f"{'; every simulated run starts from the known first motion (--odometer)' if args.odometer else ''}.",
         "",
         "Simulator sequences (64 x %d; seeds in the names, see bench/README.md) follow real KITTI ground-truth trajectories or generated drives; `gt` labels "
         "are the simulator's ground truth, `labels_*` its seeded segmentation-error models. "

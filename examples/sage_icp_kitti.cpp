@@ -1,7 +1,7 @@
 // sage_icp_kitti SEQUENCE_DIR --output POSES.txt [--config NAME] [--frames N]
 //                [--labels gt|none|DIR|onnx:MODEL_DIR] [--max-range M] [--min-range M] [--threads
 //                N]
-//                [--no-kitti-correction] [--no-deskew]
+//                [--no-kitti-correction] [--no-deskew] [--initial-motion M]
 //
 // Runs the odometry pipeline over a KITTI-layout sequence and writes KITTI-format poses in the
 // frame of the sequence's poses.txt (camera 0 through calib.txt's Tr; the LiDAR frame without
@@ -10,11 +10,15 @@
 //   frames=<n> mean_ms=<f> median_ms=<f> p95_ms=<f>
 // (registration time per frame, file reading excluded). Per-point times in point_times/ (the
 // simulator's distorted sweeps) are read and the scans deskewed, unless --no-deskew.
+// --initial-motion M: the vehicle is known to move M metres along the sensor's forward (x) axis
+// between the first two frames (its speed times the frame period, e.g. from the odometer); the
+// pipeline starts from that motion instead of rest (SageICP::setMotionPrior).
 // Exit codes: 0 success, 1 bad data, 2 usage errors.
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
@@ -43,6 +47,7 @@ struct Options {
     long frames = -1;
     sage_icp::PresetOptions preset{100.0, 0.0, true, 0};
     bool deskew = true;
+    double initial_motion = 0.0;  // [m] forward between the first two frames
 };
 
 [[noreturn]] void usage(const std::string &error) {
@@ -54,7 +59,7 @@ struct Options {
         "usage: sage_icp_kitti SEQUENCE_DIR --output POSES.txt [--config NAME] [--frames N]\n"
         "         [--labels gt|none|DIR|onnx:MODEL_DIR] [--max-range M] [--min-range M] [--threads "
         "N]\n"
-        "         [--no-kitti-correction] [--no-deskew]\n"
+        "         [--no-kitti-correction] [--no-deskew] [--initial-motion M]\n"
         "configurations:%s\n",
         error.c_str(), names.c_str());
     std::exit(2);
@@ -96,6 +101,8 @@ Options parse(int argc, char **argv) {
             o.preset.kitti_vertical_correction = false;
         else if (a == "--no-deskew")
             o.deskew = false;
+        else if (a == "--initial-motion")
+            o.initial_motion = number(a, value());
         else if (a == "-h" || a == "--help")
             usage("help");
         else if (!a.empty() && a[0] == '-')
@@ -108,6 +115,7 @@ Options parse(int argc, char **argv) {
     if (o.sequence.empty()) usage("missing SEQUENCE_DIR");
     if (o.output.empty()) usage("missing --output POSES.txt");
     if (o.frames == 0 || o.frames < -1) usage("--frames must be positive");
+    if (!std::isfinite(o.initial_motion)) usage("--initial-motion must be a finite number");
     return o;
 }
 
@@ -161,6 +169,10 @@ int main(int argc, char **argv) {
         std::vector<double> overlap, information;
         sage_icp::visitConfiguration<sage_icp::io::KittiPoint>(
             opt.config, opt.preset, [&](auto &pipeline) {
+                if (opt.initial_motion != 0.0) {
+                    pipeline.setMotionPrior(
+                        Eigen::Isometry3d(Eigen::Translation3d(opt.initial_motion, 0.0, 0.0)));
+                }
                 for (std::size_t i = 0; i < n; ++i) {
                     const auto scan = seq.scan(i);
                     std::vector<std::uint32_t> frame_labels;

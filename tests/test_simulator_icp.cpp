@@ -97,3 +97,45 @@ TEST_CASE("distorted sweeps follow the constant-velocity model the core deskews 
 }
 
 #endif  // SAGE_ICP_HAVE_SIMULATOR
+
+TEST_CASE("a motion prior starts the odometry on a vehicle already at highway speed",
+          "[simulator][icp][pipeline]") {
+    // Generated highways start at cruising speed (about 2.5 m per frame). With no motion estimated
+    // yet the constant-velocity model predicts rest, the first scan cannot be deskewed, and on
+    // a road whose rings repeat along travel ICP can stay at rest (KISS-ICP issue #151); the
+    // vehicle's known speed (SageICP::setMotionPrior) starts it from the right motion.
+    const sim::Trajectory traj = sim::generateTrajectory(sim::Preset::kHighway, 120.0, 3);
+    sim::WorldConfig config;  // every error source on: the default output
+    config.preset = sim::Preset::kHighway;
+    config.seed = 3;
+    const sim::World world(config, traj);
+    sim::SensorConfig sensor;
+    sensor.columns = 1024;
+    const sim::Simulator simulator(world, sensor);
+    const Eigen::Isometry3d first_motion = traj.poses[0].inverse() * traj.poses[1];
+    REQUIRE(first_motion.translation().norm() > 2.0);
+
+    sage_icp::KissICP<sim::Point> icp;
+    icp.setMotionPrior(first_motion);
+    Eigen::Isometry3d previous = Eigen::Isometry3d::Identity();
+    for (std::size_t i = 0; i < 10; ++i) {
+        const sim::Scan scan = simulator.scanFrame(traj, i);
+        REQUIRE(scan.times.size() == scan.size());
+        const std::vector<double> times(scan.times.begin(), scan.times.end());
+        const sage_icp::FrameResult result =
+            icp.registerFrame(scan.points.data(), scan.size(), nullptr, times.data());
+        if (i == 0) {
+            // The first scan defines the origin; the prior only deskews it and predicts the next.
+            CHECK(result.status == sage_icp::FrameStatus::kFirstFrame);
+            CHECK(result.pose.isApprox(Eigen::Isometry3d::Identity()));
+            CHECK(icp.lastDelta().isApprox(first_motion));
+        } else {
+            const Eigen::Isometry3d truth = traj.poses[i - 1].inverse() * traj.poses[i];
+            const Eigen::Isometry3d error = truth.inverse() * (previous.inverse() * result.pose);
+            INFO("frame " << i << ": moved " << truth.translation().norm() << " m, error "
+                          << error.translation().transpose() << " m");
+            CHECK(error.translation().norm() < 0.1);
+        }
+        previous = result.pose;
+    }
+}

@@ -52,7 +52,7 @@ struct PipelineSetting {
 
 enum class FrameStatus {
     kOk,             ///< registered to the map
-    kFirstFrame,     ///< the map was empty: the pose is the prediction (identity at start)
+    kFirstFrame,     ///< the map was empty: the pose is the prediction (the origin at start)
     kNoValidPoints,  ///< nothing survived preprocessing: the pose is the prediction, map unchanged
     kNotConverged,   ///< the iteration limit was reached; the pose is the last iterate
     kNoCorrespondences,  ///< no source point found a map point within the threshold: the prediction
@@ -196,7 +196,10 @@ class SageICP {
         result.registration =
             alignPointsToMap(source, map_, association_, prediction, 3.0 * result.sigma, kappa,
                              config_.pipeline.registration, threads_);
-        Eigen::Isometry3d pose = result.registration.pose;
+        // The first scan defines the origin, whatever motion prior deskewed it.
+        const bool first = !started_;
+        started_ = true;
+        Eigen::Isometry3d pose = first ? last_pose_ : result.registration.pose;
         if (!map_.empty() && result.registration.correspondences > 0) {
             result.alignment = checkAlignment(source, pose, map_, v, config_.pipeline.alignment);
             if (result.alignment.degenerate()) {  // keep the prediction where the scene is silent
@@ -208,11 +211,11 @@ class SageICP {
         result.status = statusOf(result, source);
 
         if (!frame.empty()) {
-            threshold_.update(prediction.inverse() * pose);
+            if (!first) threshold_.update(prediction.inverse() * pose);
             transform(frame, pose, buffers_.world);
             map_.update(buffers_.world, pose.translation(), labels_);
         }
-        last_delta_ = last_pose_.inverse() * pose;
+        if (!first) last_delta_ = last_pose_.inverse() * pose;  // else: rest, or the prior
         last_pose_ = pose;
         const auto t4 = Clock::now();
         result.pose = pose;
@@ -235,6 +238,15 @@ class SageICP {
         }
         return registerFrame(scan.data(), scan.size(), labels.data());
     }
+
+    /// Replaces the constant-velocity model's motion for the next frame (its prediction and its
+    /// deskewing) with `delta`, the motion from the last registered frame to the next one, e.g.
+    /// from wheel odometry or the vehicle's speed. Meant for a start on a moving vehicle: with no
+    /// motion estimated yet the model predicts rest, and where scan rings repeat along travel
+    /// (highways, open roads) point-to-point ICP can stay at rest (KISS-ICP issue #151, kiss-slam
+    /// issue #35). Before the first frame it is the motion assumed for the first two; the first
+    /// scan still defines the origin. An extension: neither paper has it.
+    void setMotionPrior(const Eigen::Isometry3d &delta) { last_delta_ = delta; }
 
     const Eigen::Isometry3d &pose() const { return last_pose_; }
     const Eigen::Isometry3d &lastDelta() const { return last_delta_; }
@@ -328,6 +340,7 @@ class SageICP {
     int threads_;
     Eigen::Isometry3d last_pose_ = Eigen::Isometry3d::Identity();
     Eigen::Isometry3d last_delta_ = Eigen::Isometry3d::Identity();
+    bool started_ = false;  ///< a frame has been registered
     FrameBuffers buffers_;
 };
 
