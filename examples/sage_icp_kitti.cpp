@@ -1,7 +1,6 @@
 // sage_icp_kitti SEQUENCE_DIR --output POSES.txt [--config NAME] [--frames N]
-//                [--labels gt|none|DIR|onnx:MODEL_DIR] [--max-range M] [--min-range M] [--threads
-//                N]
-//                [--no-kitti-correction] [--no-deskew]
+//                [--labels gt|none|DIR|onnx:MODEL_DIR] [--max-range M] [--min-range M]
+//                [--threads N] [--no-kitti-correction] [--no-deskew]
 //
 // Runs the odometry pipeline over a KITTI-layout sequence and writes KITTI-format poses in the
 // frame of the sequence's poses.txt (camera 0 through calib.txt's Tr; the LiDAR frame without
@@ -52,9 +51,8 @@ struct Options {
         stderr,
         "sage_icp_kitti: %s\n"
         "usage: sage_icp_kitti SEQUENCE_DIR --output POSES.txt [--config NAME] [--frames N]\n"
-        "         [--labels gt|none|DIR|onnx:MODEL_DIR] [--max-range M] [--min-range M] [--threads "
-        "N]\n"
-        "         [--no-kitti-correction] [--no-deskew]\n"
+        "         [--labels gt|none|DIR|onnx:MODEL_DIR] [--max-range M] [--min-range M]\n"
+        "         [--threads N] [--no-kitti-correction] [--no-deskew]\n"
         "configurations:%s\n",
         error.c_str(), names.c_str());
     std::exit(2);

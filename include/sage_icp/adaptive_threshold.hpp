@@ -1,5 +1,5 @@
-// The adaptive correspondence threshold of KISS-ICP (Vizzo et al. 2023, Sec. III-C; SAGE-ICP eq.
-// 4): sigma is the RMS of the deviations between motion prediction and registration result.
+// The adaptive correspondence threshold of KISS-ICP (Vizzo et al. 2023, Sec. III-C; SAGE-ICP
+// eq. 4): sigma is the RMS of the deviations between motion prediction and registration result.
 #pragma once
 
 #include <Eigen/Geometry>

@@ -19,8 +19,8 @@
 // Overlap: the share of samples that lie on the map: with at least `min_neighbours` map points
 // within `radius`, the residual to their mean along the directions they constrain (r^T I_i r) is
 // below `radius` / 2; with fewer (a sparse map), the nearest map point is that close. A
-// registration that fell into a wrong minimum (a jump
-// beyond ICP's basin, a scene that changed) leaves most of the scan off the map's surfaces.
+// registration that fell into a wrong minimum (a jump beyond ICP's basin, a scene that changed)
+// leaves most of the scan off the map's surfaces.
 #pragma once
 
 #include <Eigen/Eigenvalues>
@@ -35,11 +35,12 @@ namespace sage_icp {
 
 struct AlignmentCheckSetting {
     bool enabled = true;
-    /// Eigenvalues of the normalised information below this are degenerate directions. A plane
-    /// seen with 2 cm noise gives ~0.003 along itself; real KITTI streets give >= 0.05.
+    /// Eigenvalues of the normalised information below this are degenerate directions: the
+    /// threshold sits between what a plane gives along itself and what real streets give
+    /// (measured: bench/RESULTS.md, 'Measurements behind design choices').
     double min_information = 0.01;
-    /// Below this overlap the status is kLowOverlap. Correct registrations measure 0.8-0.95 on
-    /// KITTI and simulator scans; a 90 degree jump about 0.3.
+    /// Below this overlap the status is kLowOverlap: between what correct registrations and a
+    /// 90 degree jump measure (bench/RESULTS.md, 'Measurements behind design choices').
     double min_overlap = 0.5;
     std::size_t max_samples = 512;  ///< source points evaluated (an even stride over the source)
     double radius = 0.0;            ///< neighbourhood radius [m]; 0: the pipeline's voxel size

@@ -23,13 +23,11 @@
 //     instances the paper's rule can decide.)
 // d_r defaults to 0.5 m, the radius the reference code searches around each cluster point: the
 // ground right beside and under a vehicle's lowest points says where it stands, while a wider
-// radius reaches across a parking strip into the traffic lane next to it. Measured on simulator
-// `urban` scans (GT labels, 20 frames, before the widening of step 5): parked-vehicle points kept
-// 96.5 % at 0.5 m, 85 % at 1.0 m and at 1.5 m; moving-vehicle points removed 100 % in all three.
-// With step 5, over 10 worlds x 10 frames: moving removed 100 %, parked kept 91.9 % (single
-// worlds 71-99 %: a row of parked cars right beside the ego, whose visible ground is the road,
-// can outweigh all other cars of a sequence). kReferenceCount keeps 77 % on the same 20 frames.
-// Vehicles stopped on the road are removed by design (paper Sec. III-B).
+// radius reaches across a parking strip into the traffic lane next to it. The 0.5 m default, the
+// widening of step 5 and kLandmarkRatio as the default rule are measured: bench/RESULTS.md,
+// 'Measurements behind design choices'. A row of parked cars right beside the ego, whose visible
+// ground is the road, can still be removed. Vehicles stopped on the road are removed by design
+// (paper Sec. III-B).
 #pragma once
 
 #include <nanoflann.hpp>

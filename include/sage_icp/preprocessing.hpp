@@ -37,8 +37,8 @@ struct PreprocessStats {
 };
 
 /// Rotates p by 0.205 deg about the axis k = (p x z) / |p x z|. Since k is orthogonal to p,
-/// Rodrigues' formula reduces to p cos(a) + (k x p) sin(a), with k x p = (-x z, -y z, x^2 + y^2) /
-/// r_xy.
+/// Rodrigues' formula reduces to p cos(a) + (k x p) sin(a), with
+///     k x p = (-x z, -y z, x^2 + y^2) / r_xy.
 inline Eigen::Vector3d correctKittiVerticalAngle(const Eigen::Vector3d &p) {
     constexpr double kOffset = 0.205 * M_PI / 180.0;
     static const double c = std::cos(kOffset), s = std::sin(kOffset);

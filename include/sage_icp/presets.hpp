@@ -6,18 +6,19 @@
 //   kiss-spaced  kiss with a wider map spacing (0.316 m instead of sqrt(1 / 20) = 0.224 m): the
 //                best geometry-only configuration found (issue 14), the baseline sage must beat
 //   sage         full SAGE-ICP, this project's robust default (robustParameters()). It departs
-//                from the paper's Table I / Algorithm 1 in two places, both measured in
-//                bench/RESULTS.md (issue 14):
+//                from the paper's Table I / Algorithm 1 in two places (issue 14; measured:
+//                bench/RESULTS.md, 'Measurements behind design choices'):
 //                 - S_road = 2.0 instead of 0.6. Class-wise downsampling kept road on a 0.9 m
-//                   source grid (42 % of the source points instead of 28 % with one grid); the
+//                   source grid, a larger share of the source points than one grid gives; the
 //                   ground rings' point-to-point matches then pull the registration toward zero
-//                   motion along travel (the along-travel bias grows with the road share). Road is
-//                   downsampled coarser instead: it constrains only height, roll and pitch.
+//                   motion along travel (the along-travel bias grows with the road share). Road
+//                   is downsampled coarser instead: it constrains only height, roll and pitch.
 //                 - the adaptive map keeps a minimum spacing between a voxel's points (map voxel
 //                   1.0 m, N1 10, spacing sqrt(v^2 / N1) = 0.316 m) and applies Algorithm 1's
 //                   semantic rules in spacing form (AdaptiveVoxelMap::Setting::semantic_spacing).
-//   sage-paper, kitti  full SAGE-ICP exactly as the paper's Table I KITTI odometry row (= a
+//   sage-paper   full SAGE-ICP exactly as the paper's Table I KITTI odometry row (= a
 //                default-constructed SageICP<PointT>)
+//   kitti        another name for sage-paper
 //   kitti360     the paper's Table I KITTI raw / KITTI-360 row (map voxel 1.0 m)
 //   kitti-gt     the paper's KITTI row with gamma0 = 0.05 (the reference code's value for
 //                ground-truth labels)
@@ -66,8 +67,8 @@ struct TypeTag {
 
 /// One row of the paper's Table I (plus the map voxel size given in Sec. IV).
 struct SemanticParameters {
-    std::vector<double>
-        voxel_sizes;  ///< S_road, S_plant, S_object, S_vehicle, S_building, S_unlabel
+    /// [m] S_road, S_plant, S_object, S_vehicle, S_building, S_unlabel
+    std::vector<double> voxel_sizes;
     double gamma0;
     double theta0;
     int n1, n2;

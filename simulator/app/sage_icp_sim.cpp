@@ -1,7 +1,7 @@
 // sage_icp_sim: writes a labelled LiDAR sequence in the KITTI layout.
 //
-//   sage_icp_sim --preset P --out DIR (--trajectory POSES.txt [--first F] [--frames N] | --length-m
-//   L)
+//   sage_icp_sim --preset P --out DIR
+//                (--trajectory POSES.txt [--first F] [--frames N] | --length-m L)
 //                [--seed S] [--columns C] [--motion M] [--errors LIST] [--ideal]
 //                [--noise MODEL ...] [--static] [--traffic-density D] [--threads T]
 #include <algorithm>

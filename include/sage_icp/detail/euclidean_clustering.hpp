@@ -1,9 +1,8 @@
 // Euclidean clustering (PCL's EuclideanClusterExtraction, which SAGE-ICP's RDI uses): the connected
 // components of the graph that links every two points closer than `tolerance`. Computed exactly on
 // a grid instead of by repeated radius searches:
-//  - cells have edge s = tolerance / sqrt(3), so their diagonal is `tolerance` and any two points
-//  of
-//    one cell are closer than it: each cell is connected by itself;
+//  - cells have edge s = tolerance / sqrt(3), so their diagonal is `tolerance` and any two
+//    points of one cell are closer than it: each cell is connected by itself;
 //  - two cells are joined when some pair of their points is closer than `tolerance`; only cells
 //    whose gap can be below it are tried (offsets within [-2, 2]^3), and a pair of cells already in
 //    one component is skipped, so dense clusters cost little.

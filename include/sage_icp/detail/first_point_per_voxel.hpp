@@ -1,7 +1,8 @@
 // KISS-ICP's voxel downsampling rule, shared by the DownsamplePolicies: keep the first point (in
 // input order) of every voxel, emitted in the order KISS-ICP's table visits them. Which points the
-// 1.5 v pass then keeps depends on that order; matching it reproduces KISS-ICP's poses to the
-// millimetre on KITTI (input order moves them by up to 2 cm). The order is deterministic.
+// 1.5 v pass then keeps depends on that order, and so do the poses; matching it reproduces
+// KISS-ICP's (measured: bench/RESULTS.md, 'Measurements behind design choices'). The order is
+// deterministic.
 //
 // KISS-ICP inserts every point into a tsl::robin_map reserved for all of them. Here the voxels are
 // found in parallel instead (each thread owns a range of that table's home buckets, so it sees

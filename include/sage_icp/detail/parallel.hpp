@@ -22,8 +22,8 @@ inline int resolveThreads(int requested) {
 
 /// Calls f(i) for i in [0, n), in parallel when threads > 1. Blocks are handed out one at a time
 /// (dynamic schedule): on a loaded machine a thread that loses its core delays only the block it
-/// holds, where a static split makes the whole region wait for that thread's half (measured on
-/// KITTI frames at load 4.5 on 2 cores: registration 147 ms static, see bench/RESULTS.md).
+/// holds, where a static split makes the whole region wait for that thread's half (measured:
+/// bench/RESULTS.md, 'Measurements behind design choices').
 template <typename F>
 void parallelFor(std::size_t n, int threads, F &&f) {
 #ifdef _OPENMP

@@ -9,9 +9,10 @@
 //   n >  N2        : dropped.
 // Algorithm 1's literal inner loop would overwrite EVERY unlabeled point with the same p,
 // collapsing the voxel's geometry onto one position; one replacement per incoming point keeps the
-// voxel's points distinct and still turns unlabeled points into semantic ones over time (paper Fig.
-// 1). Since n = N2 still admits a critical point, a voxel holds at most N2 + 1 points: memory is
-// bounded by (N2 + 1) points per voxel within r_max of the sensor, however often a place is seen.
+// voxel's points distinct and still turns unlabeled points into semantic ones over time (paper
+// Fig. 1). Since n = N2 still admits a critical point, a voxel holds at most N2 + 1 points: memory
+// is bounded by (N2 + 1) points per voxel within r_max of the sensor, however often a place is
+// seen.
 //
 // KISS-ICP's minimum spacing (refusing a point within sqrt(v^2 / N) of a stored one) is not part of
 // Algorithm 1 nor of the KISS-ICP 0.2.9 code SAGE-ICP forked, so it is off by default;

@@ -25,9 +25,9 @@ class ClassWiseVoxelDownsample {
   public:
     struct Setting {
         /// S_g [m] indexed by LabelPolicy::group(); its size must equal numGroups(). Empty: every
-        /// group uses the pipeline's voxel size (still one grid per group). The default is Table
-        /// I's KITTI odometry row for SemanticKittiLabels' groups: road 0.6, plant 0.9, object 0.8,
-        /// vehicle 0.6, building 1.0, unlabeled 1.0.
+        /// group uses the pipeline's voxel size (still one grid per group). The default is
+        /// Table I's KITTI odometry row for SemanticKittiLabels' groups:
+        ///   road 0.6, plant 0.9, object 0.8, vehicle 0.6, building 1.0, unlabeled 1.0.
         std::vector<double> voxel_sizes{0.6, 0.9, 0.8, 0.6, 1.0, 1.0};
     };
 

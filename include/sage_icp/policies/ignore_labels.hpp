@@ -5,7 +5,7 @@
 //   struct Setting;                                   // constructor argument
 //   static constexpr bool uses_labels;                // false: the pipeline skips label work
 //   Label classify(std::uint32_t raw, double range) const;  // kDropPoint removes the point
-//   int group(Label) const;  int numGroups() const;    // downsampling groups
+//   int group(Label) const;  int numGroups() const;   // downsampling groups
 //   bool isDynamic(Label), isLandmark(Label), isOrdinary(Label), isCritical(Label) const;
 #pragma once
 

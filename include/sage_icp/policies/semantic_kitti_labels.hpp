@@ -7,8 +7,8 @@
 //     Segmentation is unreliable there, so the label is discarded and the point kept as geometry;
 //     this also applies to people, riders and outliers beyond that range.
 //  3. ground-truth moving ids 252..259 fold onto their static class (252 moving-car -> 10 car,
-//  ...):
-//     a single-scan network cannot tell moving from parked, and RDI must decide that itself.
+//     ...): a single-scan network cannot tell moving from parked, and RDI must decide that
+//     itself.
 //  4. person 30, bicyclist 31, motorcyclist 32 and outlier 1 belong to no group of Table I. By
 //     default (Setting::unassigned = kDrop) they return kDropPoint: removed before registration and
 //     counted in PreprocessStats::label_dropped, as the reference code does (but counted). With
@@ -17,11 +17,18 @@
 //     semantic claim is made about it, so it behaves exactly like an unlabeled point.
 //
 // Groups (downsampling voxel sizes S_g of Table I), indexed by `Group`:
-//   road 40 44 48 49 | plant 70 72 | object 60 71 80 81 99 | vehicle 10 11 13 15 16 18 20 |
-//   building 50 51 52 (other-structure with buildings, as the reference code) | unlabeled 0.
-// Ordinary classes (Algorithm 1; the reference code's list): 40 44 48 49 50 70 72. Critical: every
-// other non-zero class that survives classify(). Dynamic (RDI's C_d): the vehicle group. Landmarks
-// (where parked vehicles stand, RDI's P_ic): parking 44, sidewalk 48.
+//   kRoad       40 road, 44 parking, 48 sidewalk, 49 other-ground
+//   kPlant      70 vegetation, 72 terrain
+//   kObject     60 lane-marking, 71 trunk, 80 pole, 81 traffic-sign, 99 other-object
+//   kVehicle    10 car, 11 bicycle, 13 bus, 15 motorcycle, 16 on-rails, 18 truck,
+//               20 other-vehicle
+//   kBuilding   50 building, 51 fence, 52 other-structure (with buildings, as the reference code)
+//   kUnlabeled  0 unlabeled (and every id that classify() maps to 0)
+// Class properties (the LabelPolicy queries):
+//   ordinary    (Algorithm 1; the reference code's list) 40 44 48 49 50 70 72
+//   critical    every other non-zero class that survives classify()
+//   dynamic     (RDI's C_d) the vehicle group
+//   landmark    (where parked vehicles stand, RDI's P_ic) 44 parking, 48 sidewalk
 #pragma once
 
 #include <array>
