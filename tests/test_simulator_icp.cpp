@@ -89,7 +89,8 @@ TEST_CASE("distorted sweeps follow the constant-velocity model the core deskews 
         if (world.ground(raw.x(), raw.y(), q))
             worst_raw = std::max(worst_raw, std::abs(raw.z() - q.z));
     }
-    INFO("turn " << fastest * 180.0 / M_PI << " deg per frame, " << ground << " ground points");
+    INFO("turn " << xi.tail<3>().norm() * 180.0 / M_PI << " deg per frame, " << ground
+                 << " ground points");
     CHECK(bad_times == 0);
     CHECK(ground > 10000);
     CHECK(worst_deskewed < 0.005);  // float storage and the curb-free ground's interpolation
