@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
+#include "sage_icp/detail/setting_check.hpp"
 #include "sage_icp/se3.hpp"
 
 namespace sage_icp {
@@ -12,15 +13,24 @@ namespace sage_icp {
 class AdaptiveThreshold {
   public:
     struct Setting {
-        double initial_threshold = 2.0;  ///< tau_0 [m]
-        double min_motion = 0.1;         ///< delta_min [m]: smaller deviations are not counted
+        double initial_threshold = 2.0;  ///< tau_0 [m], finite, > 0
+        double min_motion = 0.1;  ///< delta_min [m], finite, >= 0: smaller deviations not counted
+
+        /// Throws std::invalid_argument naming the first invalid setting.
+        void validate() const {
+            const detail::SettingCheck check("adaptive_threshold.hpp");
+            check.positive("initial_threshold", initial_threshold);
+            check.nonNegative("min_motion", min_motion);
+        }
     };
 
     AdaptiveThreshold(const Setting &setting, double max_range)
         : max_range_(max_range),
           min_motion_(setting.min_motion),
           // As KISS-ICP 1.x, tau_0 counts as the first sample.
-          sum_of_squares_(setting.initial_threshold * setting.initial_threshold) {}
+          sum_of_squares_(setting.initial_threshold * setting.initial_threshold) {
+        setting.validate();
+    }
 
     /// delta(dT) = |t| + 2 r_max sin(theta / 2): the largest displacement dT causes to a point
     /// within the sensor's range.

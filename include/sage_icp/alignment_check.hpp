@@ -28,27 +28,42 @@
 #include <cmath>
 #include <cstddef>
 
+#include "sage_icp/detail/setting_check.hpp"
 #include "sage_icp/labelled_cloud.hpp"
 #include "sage_icp/se3.hpp"
 
 namespace sage_icp {
 
+/// Validated whether or not the check is enabled; every number finite.
 struct AlignmentCheckSetting {
     bool enabled = true;
-    /// Eigenvalues of the normalised information below this are degenerate directions: the
-    /// threshold sits between what a plane gives along itself and what real streets give
+    /// >= 0. Eigenvalues of the normalised information below this are degenerate directions:
+    /// the threshold sits between what a plane gives along itself and what real streets give
     /// (measured: bench/RESULTS.md, 'Measurements behind design choices').
     double min_information = 0.01;
-    /// Below this overlap the status is kLowOverlap: between what correct registrations and a
-    /// 90 degree jump measure (bench/RESULTS.md, 'Measurements behind design choices').
+    /// In [0, 1]. Below this overlap the status is kLowOverlap: between what correct
+    /// registrations and a 90 degree jump measure (bench/RESULTS.md, 'Measurements behind design
+    /// choices').
     double min_overlap = 0.5;
-    std::size_t max_samples = 512;  ///< source points evaluated (an even stride over the source)
-    double radius = 0.0;            ///< neighbourhood radius [m]; 0: the pipeline's voxel size
-    std::size_t min_neighbours = 6;
-    /// Neighbourhoods with (l_3 - l_2) / l_3 above this are lines, left out of the information
-    /// (see checkAlignment).
+    std::size_t max_samples = 512;  ///< >= 1 source points evaluated (an even stride over them)
+    double radius = 0.0;            ///< neighbourhood radius [m] >= 0; 0: the pipeline's voxel size
+    std::size_t min_neighbours = 6;  ///< >= 1 map points for a shape (fewer: nearest point)
+    /// In [0, 1]: neighbourhoods with (l_3 - l_2) / l_3 above this are lines, left out of the
+    /// information (see checkAlignment).
     double max_linearity = 0.8;
-    double noise = 0.01;  ///< eps [m]: keeps I_i finite on noise-free surfaces
+    double noise = 0.01;  ///< eps [m] > 0: keeps I_i finite on noise-free surfaces
+
+    /// Throws std::invalid_argument naming the first invalid setting.
+    void validate() const {
+        const detail::SettingCheck check("alignment_check.hpp");
+        check.nonNegative("min_information", min_information);
+        check.inRange("min_overlap", min_overlap, 0.0, 1.0);
+        if (max_samples < 1) check.refuse("max_samples", ">= 1", "0");
+        check.nonNegative("radius", radius, "the pipeline's voxel size");
+        if (min_neighbours < 1) check.refuse("min_neighbours", ">= 1", "0");
+        check.inRange("max_linearity", max_linearity, 0.0, 1.0);
+        check.positive("noise", noise);
+    }
 };
 
 struct AlignmentReport {

@@ -34,7 +34,9 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -42,33 +44,46 @@
 #include "sage_icp/detail/dynamic_removal_search.hpp"
 #include "sage_icp/detail/euclidean_clustering.hpp"
 #include "sage_icp/detail/parallel.hpp"
+#include "sage_icp/detail/setting_check.hpp"
 #include "sage_icp/labelled_cloud.hpp"
 
 namespace sage_icp {
 
+/// Every number finite. The pipeline validates these settings at construction whether or not RDI
+/// is enabled; detectDynamicInstances validates them on every call.
 struct DynamicRemovalSetting {
     enum class Rule { kLandmarkRatio, kReferenceCount };
 
     bool enabled = true;             ///< the pipeline runs RDI only when true and labels are used
-    double cluster_tolerance = 0.5;  ///< [m] Euclidean clustering distance
-    int min_cluster_size = 5;        ///< smaller clusters are not instances
+    double cluster_tolerance = 0.5;  ///< [m] > 0, Euclidean clustering distance
+    int min_cluster_size = 5;        ///< >= 1; smaller clusters are not instances
     bool remove_small_clusters = true;
-    double search_radius = 0.5;  ///< d_r [m] (kLandmarkRatio)
+    double search_radius = 0.5;  ///< d_r [m] > 0 (kLandmarkRatio)
     /// kLandmarkRatio only: when no static point lies within d_r, theta is undefined; the radius
     /// is doubled up to this value [m] before giving up. <= search_radius: no widening.
     double max_search_radius = 2.0;
-    double theta0 = 0.5;  ///< Table I
+    double theta0 = 0.5;  ///< in [0, 1]; Table I
     Rule rule = Rule::kLandmarkRatio;
-    double reference_radius = 0.5;  ///< [m] per-point search radius of kReferenceCount
+    double reference_radius = 0.5;  ///< [m] > 0, per-point search radius of kReferenceCount
 
-    void validate() const {
-        const auto fail = [](const std::string &what) {
-            throw std::invalid_argument("dynamic_instance_removal.hpp: " + what);
-        };
-        if (!(cluster_tolerance > 0.0)) fail("cluster_tolerance must be > 0");
-        if (min_cluster_size < 1) fail("min_cluster_size must be >= 1");
-        if (!(search_radius > 0.0) || !(reference_radius > 0.0)) fail("radii must be > 0");
-        if (!(theta0 >= 0.0 && theta0 <= 1.0)) fail("theta0 must be in [0, 1]");
+    /// Throws std::invalid_argument naming the first invalid setting. With a finite `max_range`
+    /// (the pipeline's), also refuses cells so small that voxel indices of points within it
+    /// would overflow int (clustering cells of edge cluster_tolerance / sqrt(3), search cells of
+    /// edge the radius).
+    void validate(double max_range = std::numeric_limits<double>::infinity()) const {
+        const detail::SettingCheck check("dynamic_instance_removal.hpp");
+        check.positive("cluster_tolerance", cluster_tolerance);
+        check.atLeast("min_cluster_size", min_cluster_size, 1);
+        check.positive("search_radius", search_radius);
+        check.finite("max_search_radius", max_search_radius);
+        check.inRange("theta0", theta0, 0.0, 1.0);
+        check.positive("reference_radius", reference_radius);
+        if (std::isfinite(max_range)) {
+            check.indexable("cluster_tolerance", cluster_tolerance,
+                            cluster_tolerance / std::sqrt(3.0), max_range);
+            check.indexable("search_radius", search_radius, search_radius, max_range);
+            check.indexable("reference_radius", reference_radius, reference_radius, max_range);
+        }
     }
     /// The largest radius any query uses.
     double radius() const {

@@ -20,6 +20,7 @@
 #include "sage_icp/adaptive_threshold.hpp"
 #include "sage_icp/alignment_check.hpp"
 #include "sage_icp/detail/parallel.hpp"
+#include "sage_icp/detail/setting_check.hpp"
 #include "sage_icp/detail/spatial_order.hpp"
 #include "sage_icp/dynamic_instance_removal.hpp"
 #include "sage_icp/labelled_cloud.hpp"
@@ -36,17 +37,36 @@
 
 namespace sage_icp {
 
-/// Settings of the pipeline itself; each policy has its own nested Setting.
+/// Settings of the pipeline itself; each policy has its own nested Setting. Every setting (the
+/// pipeline's and each policy's) is checked when the pipeline is constructed: an invalid one is a
+/// std::invalid_argument naming its header, the setting and the value.
 struct PipelineSetting {
     PreprocessSetting preprocess;
-    double voxel_size = 0.0;  ///< v [m]; 0: max_range / 100 (KISS-ICP's derived default)
+    /// v [m], finite, >= 0; 0: max_range / 100 (KISS-ICP's derived default). max_range / v must
+    /// stay below 2^30 (voxel indices are int).
+    double voxel_size = 0.0;
     AdaptiveThreshold::Setting threshold;
     RegistrationSetting registration;
     AlignmentCheckSetting alignment;  ///< degeneracy and overlap of each registration
-    int num_threads = 0;              ///< 0: all cores. Poses are bit-identical for any value.
+    int num_threads = 0;  ///< >= 0; 0: all cores. Poses are bit-identical for any value.
 
     double voxelSize() const {
         return voxel_size > 0.0 ? voxel_size : preprocess.max_range / 100.0;
+    }
+
+    /// Throws std::invalid_argument naming the first invalid setting.
+    void validate() const {
+        preprocess.validate();
+        const detail::SettingCheck check("pipeline.hpp");
+        check.nonNegative("voxel_size", voxel_size, "max_range / 100");
+        if (voxel_size == 0.0) {
+            check.inheritedPositive("voxel_size", "max_range / 100", voxelSize());
+        }
+        check.indexable("voxel_size", voxelSize(), voxelSize(), preprocess.max_range);
+        threshold.validate();
+        registration.validate();
+        alignment.validate();
+        check.atLeast("num_threads", num_threads, 0);
     }
 };
 
@@ -252,37 +272,10 @@ class SageICP {
         return s;
     }
 
+    /// The pipeline's own settings and RDI's; each policy checks its Setting in its constructor.
     static Config validated(const Config &c) {
-        const auto &p = c.pipeline;
-        if (!(p.preprocess.max_range > 0.0) || !(p.preprocess.min_range >= 0.0) ||
-            p.preprocess.min_range >= p.preprocess.max_range) {
-            throw std::invalid_argument("SageICP: need 0 <= min_range < max_range");
-        }
-        if (!std::isfinite(p.preprocess.max_range)) {
-            throw std::invalid_argument("SageICP: max_range must be finite (it bounds sigma)");
-        }
-        if (!(p.voxel_size >= 0.0) || !(p.voxelSize() > 0.0)) {
-            throw std::invalid_argument(
-                "SageICP: voxel_size must be > 0 (or 0 for max_range / 100)");
-        }
-        // Voxel indices are int: every admitted point must index within +-2^30 voxels.
-        if (p.preprocess.max_range / p.voxelSize() >= 1073741824.0) {
-            throw std::invalid_argument("SageICP: max_range / voxel_size must stay below 2^30");
-        }
-        if (!(p.threshold.initial_threshold > 0.0)) {
-            throw std::invalid_argument("SageICP: initial_threshold must be > 0");
-        }
-        if (p.registration.max_iterations < 1) {
-            throw std::invalid_argument("SageICP: max_iterations must be >= 1");
-        }
-        const auto &a = p.alignment;
-        if (!(a.min_information >= 0.0) || !(a.min_overlap >= 0.0 && a.min_overlap <= 1.0) ||
-            a.max_samples < 1 || !(a.radius >= 0.0) || !(a.noise > 0.0)) {
-            throw std::invalid_argument(
-                "SageICP: alignment check needs min_information >= 0, min_overlap in [0, 1], "
-                "max_samples >= 1, radius >= 0 and noise > 0");
-        }
-        if (c.dynamic_removal.enabled) c.dynamic_removal.validate();
+        c.pipeline.validate();
+        c.dynamic_removal.validate(c.pipeline.preprocess.max_range);
         return c;
     }
 

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "sage_icp/detail/parallel.hpp"
+#include "sage_icp/detail/setting_check.hpp"
 #include "sage_icp/labelled_cloud.hpp"
 #include "sage_icp/point_traits.hpp"
 #include "sage_icp/se3.hpp"
@@ -18,12 +19,26 @@
 namespace sage_icp {
 
 struct PreprocessSetting {
-    double max_range = 100.0;  ///< points at or beyond are dropped [m]
-    double min_range = 0.0;    ///< points at or within are dropped [m]
+    double max_range = 100.0;  ///< points at or beyond are dropped [m]; finite, > 0
+    double min_range = 0.0;    ///< points at or within are dropped [m]; in [0, max_range)
     bool deskew = true;        ///< when the scan carries per-point times
     /// Rotate each point by 0.205 deg about p x z, the intrinsic-calibration error of KITTI's
     /// HDL-64E that KISS-ICP, CT-ICP and SAGE-ICP correct on KITTI data.
     bool kitti_vertical_correction = false;
+
+    /// Throws std::invalid_argument naming the first invalid setting. max_range must be finite:
+    /// it bounds the adaptive threshold's model error (adaptive_threshold.hpp).
+    void validate() const {
+        const detail::SettingCheck check("preprocessing.hpp");
+        check.positive("max_range", max_range);
+        check.nonNegative("min_range", min_range);
+        if (!(min_range < max_range)) {
+            check.refuse("min_range",
+                         "< max_range = " + detail::settingValue(max_range) +
+                             " (need 0 <= min_range < max_range)",
+                         detail::settingValue(min_range));
+        }
+    }
 };
 
 /// How many points each step removed: nothing is dropped without being counted.

@@ -12,6 +12,7 @@
 
 #include "sage_icp/detail/candidate_reuse.hpp"
 #include "sage_icp/detail/parallel.hpp"
+#include "sage_icp/detail/setting_check.hpp"
 #include "sage_icp/labelled_cloud.hpp"
 #include "sage_icp/se3.hpp"
 
@@ -24,13 +25,20 @@ enum class KernelScale {
 };
 
 struct RegistrationSetting {
-    int max_iterations = 500;
-    double convergence = 1e-4;  ///< stop when |dx| falls below this
+    int max_iterations = 500;   ///< >= 1
+    double convergence = 1e-4;  ///< finite, > 0: stop when |dx| falls below this
     KernelScale kernel = KernelScale::kSigma;
     /// Keep a point's correspondence across iterations while it provably stays the one the full
     /// search would find (detail/candidate_reuse.hpp): same poses, fewer searches. Needs an
     /// AssociationPolicy with the reuse-radius find(); ignored otherwise.
     bool reuse_correspondences = true;
+
+    /// Throws std::invalid_argument naming the first invalid setting.
+    void validate() const {
+        const detail::SettingCheck check("registration.hpp");
+        check.atLeast("max_iterations", max_iterations, 1);
+        check.positive("convergence", convergence);
+    }
 };
 
 struct RegistrationResult {

@@ -35,6 +35,7 @@
 #include <string>
 #include <vector>
 
+#include "sage_icp/detail/setting_check.hpp"
 #include "sage_icp/detail/voxel_store.hpp"
 
 namespace sage_icp {
@@ -44,20 +45,32 @@ class AdaptiveVoxelMap {
     enum class PruneBy { kVoxelCentre, kFirstPoint };
     enum class Insertion { kAdded, kReplaced, kDropped, kRelabelled };
 
+    /// Every number finite; lengths >= 0. 0 inherits from the pipeline where noted (the
+    /// constructor's pipeline_voxel_size v and max_range arguments).
     struct Setting {
         double voxel_size = 0.8;      ///< [m] Table I text: 0.8 KITTI odometry, 1.0 KITTI-360; 0: v
-        int n1 = 20;                  ///< N1
-        int n2 = 40;                  ///< N2 (>= N1)
-        double max_distance = 100.0;  ///< r_max [m]; 0: the pipeline's max_range
+        int n1 = 20;                  ///< N1 >= 1
+        int n2 = 40;                  ///< N2 >= N1
+        double max_distance = 100.0;  ///< r_max [m] >= 0; 0: the pipeline's max_range
         PruneBy prune_by = PruneBy::kVoxelCentre;
         bool min_spacing = false;  ///< KISS-ICP's sqrt(v^2 / N1) rule for additions
-        /// With min_spacing: [m] the spacing itself (0: sqrt(v^2 / N1)).
+        /// With min_spacing: [m] >= 0, the spacing itself (0: sqrt(v^2 / N1)).
         double spacing = 0.0;
         /// With min_spacing, Algorithm 1's semantic rules in spacing form (see semanticInsert):
         /// a labelled point that falls within the spacing of an unlabeled one gives it its label
         /// (the geometry is kept), and a critical point is exempt from the spacing to points of
         /// other classes (up to N2 + 1 points).
         bool semantic_spacing = false;
+
+        /// Throws std::invalid_argument naming the first invalid setting.
+        void validate() const {
+            const detail::SettingCheck check("adaptive_voxel_map.hpp");
+            check.nonNegative("voxel_size", voxel_size, "the pipeline's voxel size");
+            check.atLeast("n1", n1, 1);
+            if (n2 < n1) check.refuse("n2", ">= n1 = " + std::to_string(n1), std::to_string(n2));
+            check.nonNegative("max_distance", max_distance, "the pipeline's max_range");
+            check.nonNegative("spacing", spacing, "sqrt(v^2 / N1)");
+        }
     };
 
     AdaptiveVoxelMap(const Setting &setting, double pipeline_voxel_size, double max_range)
@@ -71,13 +84,13 @@ class AdaptiveVoxelMap {
                             ? setting.spacing * setting.spacing
                             : store_.voxelSize() * store_.voxelSize() / setting.n1),
           semantic_spacing_(setting.semantic_spacing && min_spacing2_ > 0.0) {
-        if (!(store_.voxelSize() > 0.0)) {
-            throw std::invalid_argument("adaptive_voxel_map.hpp: voxel size must be > 0");
+        setting.validate();
+        const detail::SettingCheck check("adaptive_voxel_map.hpp");
+        if (setting.voxel_size == 0.0) {
+            check.inheritedPositive("voxel_size", "the pipeline's voxel size", pipeline_voxel_size);
         }
-        if (setting.n1 < 1 || setting.n2 < setting.n1) {
-            throw std::invalid_argument("adaptive_voxel_map.hpp: need 1 <= N1 <= N2, got N1 = " +
-                                        std::to_string(setting.n1) +
-                                        ", N2 = " + std::to_string(setting.n2));
+        if (setting.max_distance == 0.0) {
+            check.inheritedPositive("max_distance", "the pipeline's max_range", max_range);
         }
     }
 

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "sage_icp/detail/first_point_per_voxel.hpp"
+#include "sage_icp/detail/setting_check.hpp"
 #include "sage_icp/labelled_cloud.hpp"
 
 namespace sage_icp {
@@ -28,18 +29,24 @@ class ClassWiseVoxelDownsample {
         /// group uses the pipeline's voxel size (still one grid per group). The default is
         /// Table I's KITTI odometry row for SemanticKittiLabels' groups:
         ///   road 0.6, plant 0.9, object 0.8, vehicle 0.6, building 1.0, unlabeled 1.0.
+        /// Each entry finite and > 0. Its size is checked against the LabelPolicy's groups by
+        /// apply(), the first place that sees the LabelPolicy.
         std::vector<double> voxel_sizes{0.6, 0.9, 0.8, 0.6, 1.0, 1.0};
+
+        /// Throws std::invalid_argument naming the first invalid entry.
+        void validate() const {
+            const detail::SettingCheck check("class_wise_voxel_downsample.hpp");
+            for (std::size_t g = 0; g < voxel_sizes.size(); ++g) {
+                check.positive(
+                    "voxel_sizes[" + std::to_string(g) + "] (group " + std::to_string(g) + ")",
+                    voxel_sizes[g]);
+            }
+        }
     };
 
     ClassWiseVoxelDownsample() : ClassWiseVoxelDownsample(Setting()) {}
     explicit ClassWiseVoxelDownsample(const Setting &setting) : setting_(setting) {
-        for (std::size_t g = 0; g < setting_.voxel_sizes.size(); ++g) {
-            if (!(setting_.voxel_sizes[g] > 0.0)) {
-                throw std::invalid_argument(
-                    "class_wise_voxel_downsample.hpp: voxel size of group " + std::to_string(g) +
-                    " is " + std::to_string(setting_.voxel_sizes[g]) + ", must be > 0");
-            }
-        }
+        setting_.validate();
     }
 
     /// Replaces `out` with every group's downsampled points, groups in order.
@@ -52,9 +59,10 @@ class ClassWiseVoxelDownsample {
                int threads = 1) {
         const auto num_groups = static_cast<std::size_t>(labels.numGroups());
         if (!setting_.voxel_sizes.empty() && setting_.voxel_sizes.size() != num_groups) {
-            throw std::invalid_argument(
-                "class_wise_voxel_downsample.hpp: " + std::to_string(setting_.voxel_sizes.size()) +
-                " voxel sizes for a label policy with " + std::to_string(num_groups) + " groups");
+            throw std::invalid_argument("class_wise_voxel_downsample.hpp: voxel_sizes holds " +
+                                        std::to_string(setting_.voxel_sizes.size()) +
+                                        " voxel sizes for a label policy with " +
+                                        std::to_string(num_groups) + " groups");
         }
         // Split by group as index lists, keeping input order inside each group (the first-point
         // rule needs it). The lists and grids persist, so a frame allocates nothing once they

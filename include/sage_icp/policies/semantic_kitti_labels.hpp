@@ -34,6 +34,7 @@
 #include <array>
 #include <cstdint>
 
+#include "sage_icp/detail/setting_check.hpp"
 #include "sage_icp/labelled_cloud.hpp"
 
 namespace sage_icp {
@@ -46,19 +47,27 @@ class SemanticKittiLabels {
     enum class Unassigned { kDrop, kUnlabeled };
 
     struct Setting {
-        double label_range = 50.0;  ///< [m] labels at or beyond this range become 0
+        double label_range = 50.0;  ///< [m] >= 0, finite; labels at or beyond it become 0
         Unassigned unassigned = Unassigned::kDrop;
         /// Ground-truth moving ids 252..259: false folds them onto their static class (step 3);
         /// true drops them (kDropPoint) as the reference code does with ground-truth labels. Only
         /// ground truth carries these ids, so this is a comparison with the authors' setup, not
         /// something a segmentation network can give.
         bool drop_moving = false;
+
+        /// Throws std::invalid_argument naming the invalid setting.
+        void validate() const {
+            detail::SettingCheck("semantic_kitti_labels.hpp")
+                .nonNegative("label_range", label_range);
+        }
     };
 
     static constexpr bool uses_labels = true;
 
     SemanticKittiLabels() = default;
-    explicit SemanticKittiLabels(const Setting &setting) : setting_(setting) {}
+    explicit SemanticKittiLabels(const Setting &setting) : setting_(setting) {
+        setting_.validate();
+    }
 
     Label classify(std::uint32_t raw, double range) const {
         if (!(range < setting_.label_range)) return 0;

@@ -19,6 +19,7 @@
 #include <string>
 
 #include "sage_icp/detail/candidate_reuse.hpp"
+#include "sage_icp/detail/setting_check.hpp"
 #include "sage_icp/labelled_cloud.hpp"
 
 namespace sage_icp {
@@ -26,15 +27,19 @@ namespace sage_icp {
 class SemanticNearestNeighbor {
   public:
     struct Setting {
-        double gamma0 = 0.4;  ///< Table I, KITTI odometry (0.8 KITTI-360; 0.05 with GT labels)
+        /// In (0, 1]. Table I, KITTI odometry (0.8 KITTI-360; 0.05 with GT labels)
+        double gamma0 = 0.4;
+
+        /// Throws std::invalid_argument naming the invalid setting.
+        void validate() const {
+            detail::SettingCheck("semantic_nearest_neighbor.hpp")
+                .inRange("gamma0", gamma0, 0.0, 1.0, /*open_low=*/true);
+        }
     };
 
     SemanticNearestNeighbor() : SemanticNearestNeighbor(Setting()) {}
     explicit SemanticNearestNeighbor(const Setting &setting) : gamma0_(setting.gamma0) {
-        if (!(gamma0_ > 0.0 && gamma0_ <= 1.0)) {
-            throw std::invalid_argument("semantic_nearest_neighbor.hpp: gamma0 = " +
-                                        std::to_string(gamma0_) + ", must be in (0, 1]");
-        }
+        setting.validate();
         gamma0_squared_ = gamma0_ * gamma0_;
         inverse_gamma0_squared_ = 1.0 / gamma0_squared_;
     }

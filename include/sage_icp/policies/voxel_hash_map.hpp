@@ -4,6 +4,7 @@
 //
 // The MapPolicy concept:
 //   struct Setting;   MapPolicy(const Setting &, double pipeline_voxel_size, double max_range);
+//     (the constructor refuses invalid settings with std::invalid_argument naming them)
 //   template <class Labels>
 //   void update(const LabelledCloud &world_points, const Eigen::Vector3d &origin, const Labels &);
 //   template <class F> double forEachCandidate(const Eigen::Vector3d &p, F &&f) const;
@@ -14,17 +15,30 @@
 
 #include <cmath>
 
+#include "sage_icp/detail/setting_check.hpp"
 #include "sage_icp/detail/voxel_store.hpp"
 
 namespace sage_icp {
 
 class VoxelHashMap {
   public:
+    /// Every number finite. 0 inherits from the pipeline where noted (the constructor's
+    /// pipeline_voxel_size and max_range arguments).
     struct Setting {
-        double voxel_size = 0.0;        ///< 0: the pipeline's voxel size
-        int max_points_per_voxel = 20;  ///< N
-        double max_distance = 0.0;      ///< 0: the pipeline's max_range
-        double spacing = 0.0;  ///< [m] minimum spacing between a voxel's points; 0: sqrt(v^2 / N)
+        double voxel_size = 0.0;        ///< [m] >= 0; 0: the pipeline's voxel size
+        int max_points_per_voxel = 20;  ///< N >= 1
+        double max_distance = 0.0;      ///< [m] >= 0; 0: the pipeline's max_range
+        /// [m] >= 0, minimum spacing between a voxel's points; 0: sqrt(v^2 / N)
+        double spacing = 0.0;
+
+        /// Throws std::invalid_argument naming the first invalid setting.
+        void validate() const {
+            const detail::SettingCheck check("voxel_hash_map.hpp");
+            check.nonNegative("voxel_size", voxel_size, "the pipeline's voxel size");
+            check.atLeast("max_points_per_voxel", max_points_per_voxel, 1);
+            check.nonNegative("max_distance", max_distance, "the pipeline's max_range");
+            check.nonNegative("spacing", spacing, "sqrt(v^2 / N)");
+        }
     };
 
     VoxelHashMap(const Setting &setting, double pipeline_voxel_size, double max_range)
@@ -33,7 +47,16 @@ class VoxelHashMap {
           max_distance_(setting.max_distance > 0.0 ? setting.max_distance : max_range),
           min_spacing2_(setting.spacing > 0.0 ? setting.spacing * setting.spacing
                                               : store_.voxelSize() * store_.voxelSize() /
-                                                    setting.max_points_per_voxel) {}
+                                                    setting.max_points_per_voxel) {
+        setting.validate();
+        const detail::SettingCheck check("voxel_hash_map.hpp");
+        if (setting.voxel_size == 0.0) {
+            check.inheritedPositive("voxel_size", "the pipeline's voxel size", pipeline_voxel_size);
+        }
+        if (setting.max_distance == 0.0) {
+            check.inheritedPositive("max_distance", "the pipeline's max_range", max_range);
+        }
+    }
 
     template <class Labels>
     void update(const LabelledCloud &world_points, const Eigen::Vector3d &origin, const Labels &) {
