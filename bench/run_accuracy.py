@@ -163,7 +163,7 @@ def main():
     ap.add_argument("--sim", default=None, type=Path,
                     help="simulator binary (default BUILD/simulator/sage_icp_sim)")
     ap.add_argument("--sim-args", default="",
-                    help="extra simulator flags, e.g. '--ideal' (part of the cache key)")
+                    help="extra simulator flags, e.g. --sim-args=--ideal (with '=': the value starts with '-'; part of the cache key)")
     ap.add_argument("--configs", default=",".join(CONFIGS), help="comma-separated configurations")
     ap.add_argument("--noise-sweep", action="store_true",
                     help="also run sage on every noise model (default: gt, 20 %% uniform, confusion)")
@@ -294,7 +294,7 @@ def write(args, results, started, extra):
     begin, end = markers(args.set, variant(args.sim_args.split()), args.odometer)
     lines = [
         begin,
-        f"Produced by `python3 bench/run_accuracy.py{' --quick' if args.quick else ''}` on "
+        f"Produced by `python3 bench/run_accuracy.py {' '.join(sys.argv[1:])}` on "
         f"{started:%Y-%m-%d} ({minutes:.1f} min), commit {commit}.",
         f"Machine: {machine()}.",
         "",

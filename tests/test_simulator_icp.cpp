@@ -120,7 +120,7 @@ TEST_CASE("a motion prior starts the odometry on a vehicle already at highway sp
     icp.setMotionPrior(first_motion);
     Eigen::Isometry3d previous = Eigen::Isometry3d::Identity();
     for (std::size_t i = 0; i < 10; ++i) {
-        const sim::Scan scan = simulator.scanFrame(traj, i);
+        const sim::Scan scan = simulator.scanFrame(traj, i, sim::MotionModel::kDistorted);
         REQUIRE(scan.times.size() == scan.size());
         const std::vector<double> times(scan.times.begin(), scan.times.end());
         const sage_icp::FrameResult result =
