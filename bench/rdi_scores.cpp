@@ -1,29 +1,34 @@
-// rdi_scores SEQUENCE_DIR [--labels DIR] [--frames N] [--max-range M]
+// rdi_scores SEQUENCE_DIR [--labels DIR] [--frames N] [--max-range M] [--motion-check GATE,SUPPORT]
 //
 // Scores RDI (dynamic_instance_removal.hpp) against the ground-truth moving ids of a labelled
 // sequence (a simulator sequence, or SemanticKITTI): per point, "positive" = removed by RDI,
 // "moving" = ground-truth id 252-259. Labels are read from `labels/` (ground truth, the default) or
 // DIR (e.g. labels_uniform_20: RDI then sees noisy labels, the score still uses the ground truth).
 // Prints precision = |removed and moving| / |removed|, recall = |removed and moving| / |moving|,
-// and the share of static (parked, stopped) vehicle points kept, summed over all frames:
+// and the share of static (parked, stopped) vehicle points kept, summed over all frames.
+// --motion-check turns on RDI's motion check (DynamicRemovalSetting::motion_check) with that gate
+// [m] and minimum support, the previous scan moved by the ground-truth motion (poses.txt).
 //   rdi precision=<f> recall=<f> parked_kept=<f> moving_points=<n> parked_points=<n> frames=<n>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
 
 #include "sage_icp/dynamic_instance_removal.hpp"
+#include "sage_icp/io/kitti.hpp"
 #include "sage_icp/io/kitti_sequence.hpp"
 #include "sage_icp/policies/semantic_kitti_labels.hpp"
 
 int main(int argc, char **argv) {
     if (argc < 2) {
-        std::fprintf(
-            stderr, "usage: rdi_scores SEQUENCE_DIR [--labels DIR] [--frames N] [--max-range M]\n");
+        std::fprintf(stderr,
+                     "usage: rdi_scores SEQUENCE_DIR [--labels DIR] [--frames N] [--max-range M] "
+                     "[--motion-check GATE,SUPPORT]\n");
         return 2;
     }
     std::string label_dir = "labels";
     std::size_t frames = static_cast<std::size_t>(-1);
     double max_range = 100.0;
+    sage_icp::DynamicRemovalSetting setting;
     for (int i = 2; i + 1 < argc; i += 2) {
         const std::string flag = argv[i];
         if (flag == "--labels") {
@@ -32,6 +37,16 @@ int main(int argc, char **argv) {
             frames = std::strtoul(argv[i + 1], nullptr, 10);
         } else if (flag == "--max-range") {
             max_range = std::strtod(argv[i + 1], nullptr);
+        } else if (flag == "--motion-check") {
+            char *end = nullptr;
+            setting.motion_check = true;
+            setting.motion_gate = std::strtod(argv[i + 1], &end);
+            if (*end != ',') {
+                std::fprintf(stderr, "rdi_scores: --motion-check wants GATE,SUPPORT, got %s\n",
+                             argv[i + 1]);
+                return 2;
+            }
+            setting.min_support = std::strtod(end + 1, nullptr);
         } else {
             std::fprintf(stderr, "rdi_scores: unknown option %s\n", flag.c_str());
             return 2;
@@ -40,8 +55,14 @@ int main(int argc, char **argv) {
     try {
         const sage_icp::io::KittiSequence seq(argv[1]);
         const sage_icp::SemanticKittiLabels policy;
-        const sage_icp::DynamicRemovalSetting setting;
+        setting.validate(max_range);
         const std::size_t n = std::min(frames, seq.size());
+        const auto poses =
+            setting.motion_check
+                ? sage_icp::io::toLidarFrame(
+                      seq.poses(), seq.hasCalib() ? seq.Tr() : Eigen::Isometry3d::Identity())
+                : std::vector<Eigen::Isometry3d>();
+        std::vector<Eigen::Vector3d> previous;
         std::size_t tp = 0, removed = 0, moving = 0, parked = 0, parked_kept = 0;
         for (std::size_t f = 0; f < n; ++f) {
             const auto scan = seq.scan(f);
@@ -61,7 +82,12 @@ int main(int argc, char **argv) {
                 const sage_icp::Label true_class = policy.classify(truth[i], 0.0);
                 is_static_vehicle.push_back(!is_moving.back() && policy.isDynamic(true_class));
             }
-            const auto result = sage_icp::detectDynamicInstances(cloud, policy, setting);
+            const bool check = setting.motion_check && f > 0;
+            const sage_icp::PreviousScan before{
+                previous, check ? poses[f - 1].inverse() * poses[f] : Eigen::Isometry3d()};
+            const auto result = sage_icp::detectDynamicInstances(cloud, policy, setting, 1,
+                                                                 check ? &before : nullptr);
+            if (setting.motion_check) sage_icp::vehiclePoints(cloud, policy, previous);
             for (std::size_t i = 0; i < cloud.size(); ++i) {
                 removed += result.removed[i];
                 moving += is_moving[i];

@@ -223,6 +223,55 @@ TEST_CASE("RDI: with no static point within d_r the radius widens, up to its lim
     CHECK(fixed.removed_points == fixed.instances[0].size);
 }
 
+TEST_CASE("RDI's motion check keeps a vehicle the previous scan shows standing still", "[rdi]") {
+    // The world: ground and two cars on the road (no landmark ground: the paper's rule removes
+    // both). Between the scans the ego moves 1 m along x and one car 2.5 m (90 km/h at 10 Hz).
+    const Eigen::Vector3d ego_motion(1.0, 0.0, 0.0);
+    const auto scan = [&](double moving_car_x, const Eigen::Vector3d &ego) {
+        LabelledCloud world;
+        addGround(world);
+        addCar(world, {0, 2.0, 0});
+        addCar(world, {moving_car_x, -3.0, 0});
+        for (auto &p : world.points) p -= ego;  // into the scan's coordinates
+        return world;
+    };
+    const LabelledCloud now = scan(-2.5, ego_motion);
+    std::vector<Eigen::Vector3d> before;
+    sage_icp::vehiclePoints(scan(-5.0, Eigen::Vector3d::Zero()), SemanticKittiLabels(), before);
+    const sage_icp::PreviousScan previous{before,
+                                          Eigen::Isometry3d(Eigen::Translation3d(ego_motion))};
+    DynamicRemovalSetting setting;
+    const SemanticKittiLabels labels;
+    const auto paper = sage_icp::detectDynamicInstances(now, labels, setting, 1, &previous);
+    REQUIRE(paper.instances.size() == 2);
+    CHECK_FALSE(paper.instances[0].parked);  // motion_check off: the paper's rule alone
+    CHECK_FALSE(paper.instances[1].parked);
+    CHECK(paper.instances[0].support == -1.0);
+
+    setting.motion_check = true;
+    setting.min_support = 0.8;
+    for (int threads : {1, 2}) {
+        const auto checked =
+            sage_icp::detectDynamicInstances(now, labels, setting, threads, &previous);
+        REQUIRE(checked.instances.size() == 2);
+        CHECK(checked.instances[0].support == 1.0);  // the stopped car: every point seen before
+        CHECK(checked.instances[0].parked);
+        // The moving car: its sides and roof partly slid over their old place, its ends did not.
+        CHECK(checked.instances[1].support < 0.1);
+        CHECK_FALSE(checked.instances[1].parked);
+        CHECK(checked.removed_points == checked.instances[1].size);
+    }
+    // With the ego's motion wrong by the car's length the stopped car is no longer supported.
+    const sage_icp::PreviousScan wrong{
+        before, Eigen::Isometry3d(Eigen::Translation3d(Eigen::Vector3d(5.5, 0.0, 0.0)))};
+    const auto misled = sage_icp::detectDynamicInstances(now, labels, setting, 1, &wrong);
+    CHECK(misled.instances[0].support < 0.1);
+    CHECK_FALSE(misled.instances[0].parked);
+    // No previous scan (the first frame): the paper's rule decides.
+    const auto first = sage_icp::detectDynamicInstances(now, labels, setting, 1, nullptr);
+    CHECK(first.removed_points == paper.removed_points);
+}
+
 TEST_CASE("RDI: results do not depend on the thread count", "[rdi]") {
     LabelledCloud cloud;
     addGround(cloud);
@@ -271,6 +320,33 @@ TEST_CASE("RDI as a pipeline stage: on for sage, off for kiss and sage-no-rdi", 
             }
         });
     }
+}
+
+TEST_CASE("RDI's motion check in the pipeline: a stopped car is removed once, then kept", "[rdi]") {
+    struct P {
+        float x, y, z;
+        std::uint32_t label;
+    };
+    LabelledCloud cloud;
+    addGround(cloud);
+    addCar(cloud, {3, 0, 0});  // stopped on the road
+    std::vector<P> scan;
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+        const Eigen::Vector3f p = cloud.points[i].cast<float>();
+        scan.push_back({p.x(), p.y(), p.z() - 1.7f, cloud.labels[i]});
+    }
+    sage_icp::SageICP<P>::Config config;
+    config.dynamic_removal.motion_check = true;
+    sage_icp::SageICP<P> pipeline(config);
+    const auto first = pipeline.registerFrame(scan);  // no previous scan: the paper's rule
+    REQUIRE(first.dynamic.instances.size() == 1);
+    CHECK_FALSE(first.dynamic.instances[0].parked);
+    CHECK(first.dynamic.removed_points == first.dynamic.instances[0].size);
+    const auto second = pipeline.registerFrame(scan);  // the same scene, still
+    REQUIRE(second.dynamic.instances.size() == 1);
+    CHECK(second.dynamic.instances[0].support == 1.0);
+    CHECK(second.dynamic.instances[0].parked);
+    CHECK(second.dynamic.removed_points == 0);
 }
 
 TEST_CASE("RDI: bad settings are refused", "[rdi]") {

@@ -136,6 +136,12 @@ std::vector<Probe<DynamicRemovalSetting>> probes(Tag<DynamicRemovalSetting>) {
                  {0.0, -1.0, kNaN, kInf}, {1e-3}),
         probe<S>(rdi, "reference_radius", [](S &s) -> auto & { return s.reference_radius; },
                  {1e-8}, {1e-6}, true),
+        probe<S>(rdi, "motion_gate", [](S &s) -> auto & { return s.motion_gate; },
+                 {0.0, -1.0, kNaN, kInf}, {1e-3}),
+        probe<S>(rdi, "motion_gate", [](S &s) -> auto & { return s.motion_gate; },
+                 {1e-8}, {1e-6}, true),
+        probe<S>(rdi, "min_support", [](S &s) -> auto & { return s.min_support; },
+                 {-0.1, 1.1, kNaN}, {0.0, 1.0}),
     };
     // clang-format on
 }

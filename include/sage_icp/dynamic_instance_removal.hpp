@@ -28,11 +28,19 @@
 // 'Measurements behind design choices'. A row of parked cars right beside the ego, whose visible
 // ground is the road, can still be removed. Vehicles stopped on the road are removed by design
 // (paper Sec. III-B).
+//  6. The motion check (`motion_check`, an extension; off in the paper's form): an instance that
+//     step 4 calls moving is kept when the previous scan shows it standing still: at least
+//     `min_support` of its points, and of each of its ends, moved into the previous scan by the
+//     predicted ego motion, have a vehicle point of the previous scan within `motion_gate`. The labels say what may move;
+//     the previous scan says whether it did. A parked car on the road is no longer removed; anything that moved more than about the gate in one frame
+//     still is. Without a previous scan (the first frame) step 4 decides alone. Off by default:
+//     bench/RESULTS.md, 'Measurements behind design choices', has what it does and costs.
 #pragma once
 
 #include <nanoflann.hpp>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -65,6 +73,12 @@ struct DynamicRemovalSetting {
     double theta0 = 0.5;  ///< in [0, 1]; Table I
     Rule rule = Rule::kLandmarkRatio;
     double reference_radius = 0.5;  ///< [m] > 0, per-point search radius of kReferenceCount
+    /// Step 6 of the header comment: keep a "moving" instance that the previous scan shows
+    /// standing still. Off in the paper's form and in every preset (measured: it keeps parked
+    /// cars but costs recall on fast traffic, and does not improve the odometry).
+    bool motion_check = false;
+    double motion_gate = 0.2;  ///< [m] > 0; a point within it of the previous scan is supported
+    double min_support = 0.9;  ///< in [0, 1]; the supported fraction that keeps an instance
 
     /// Throws std::invalid_argument naming the first invalid setting. With a finite `max_range`
     /// (the pipeline's), also refuses cells so small that voxel indices of points within it
@@ -78,11 +92,14 @@ struct DynamicRemovalSetting {
         check.finite("max_search_radius", max_search_radius);
         check.inRange("theta0", theta0, 0.0, 1.0);
         check.positive("reference_radius", reference_radius);
+        check.positive("motion_gate", motion_gate);
+        check.inRange("min_support", min_support, 0.0, 1.0);
         if (std::isfinite(max_range)) {
             check.indexable("cluster_tolerance", cluster_tolerance,
                             cluster_tolerance / std::sqrt(3.0), max_range);
             check.indexable("search_radius", search_radius, search_radius, max_range);
             check.indexable("reference_radius", reference_radius, reference_radius, max_range);
+            check.indexable("motion_gate", motion_gate, motion_gate, max_range);
         }
     }
     /// The largest radius any query uses.
@@ -100,7 +117,19 @@ struct DynamicInstance {
     std::size_t landmark_points = 0;  ///< |P_ic| (kReferenceCount: landmark hits with multiplicity)
     double search_radius = 0.0;       ///< the radius that decided (kLandmarkRatio)
     double theta = 0.0;
+    /// Step 6: the fraction of its points the previous scan supports; -1 when not evaluated.
+    double support = -1.0;
     bool parked = false;  ///< kept in the cloud
+};
+
+/// What the motion check (step 6) needs of the previous scan.
+struct PreviousScan {
+    /// Its vehicle points (vehiclePoints()), in its own coordinates. Vehicles only: the ground
+    /// under a moving car's wheels, or a wall it drives past, says nothing about the car.
+    const std::vector<Eigen::Vector3d> &points;
+    /// The predicted motion from the previous scan to this one: a point p of this scan is at
+    /// `motion * p` in the previous scan's coordinates.
+    Eigen::Isometry3d motion;
 };
 
 struct DynamicRemovalResult {
@@ -112,11 +141,13 @@ struct DynamicRemovalResult {
 };
 
 /// Decides, for every vehicle instance of `cloud`, whether it is parked; see the header comment.
+/// `previous` (may be null) enables step 6 when `setting.motion_check` is on.
 template <class Labels>
 DynamicRemovalResult detectDynamicInstances(const LabelledCloud &cloud,
                                             const Labels &labels,
                                             const DynamicRemovalSetting &setting,
-                                            int num_threads = 1) {
+                                            int num_threads = 1,
+                                            const PreviousScan *previous = nullptr) {
     setting.validate();
     DynamicRemovalResult result;
     result.removed.assign(cloud.size(), false);
@@ -202,6 +233,29 @@ DynamicRemovalResult detectDynamicInstances(const LabelledCloud &cloud,
         }
     }
 
+    if (setting.motion_check && previous != nullptr && !previous->points.empty()) {
+        std::vector<std::vector<Eigen::Vector3d>> moved(clusters.count());
+        std::vector<Eigen::Vector3d> queries;
+        for (std::size_t c = 0; c < clusters.count(); ++c) {
+            if (members[c].empty() || decided[c].parked) continue;
+            for (const auto &p : members[c]) moved[c].push_back(previous->motion * p);
+            queries.insert(queries.end(), moved[c].begin(), moved[c].end());
+        }
+        if (!queries.empty()) {
+            const detail::PreviousScanNeighbourhood before(previous->points, queries,
+                                                           setting.motion_gate);
+            detail::parallelFor(clusters.count(), num_threads, [&](std::size_t c) {
+                if (moved[c].empty()) return;
+                // A vehicle moving along its length slides over its own sides and roof, which
+                // then stay supported; its leading end does not. The support is the least of the
+                // whole instance's and each end's.
+                const auto ends = detail::endsOf(moved[c], 0.5);
+                decided[c].support = std::min(
+                    {before.support(moved[c]), before.support(ends[0]), before.support(ends[1])});
+                decided[c].parked = decided[c].support >= setting.min_support;
+            });
+        }
+    }
     for (std::size_t c = 0; c < clusters.count(); ++c) {
         if (!members[c].empty()) result.instances.push_back(decided[c]);
     }
@@ -220,6 +274,17 @@ DynamicRemovalResult detectDynamicInstances(const LabelledCloud &cloud,
         }
     }
     return result;
+}
+
+/// The dynamic-capable (vehicle) points of `cloud`, for the next frame's PreviousScan.
+template <class Labels>
+void vehiclePoints(const LabelledCloud &cloud,
+                   const Labels &labels,
+                   std::vector<Eigen::Vector3d> &out) {
+    out.clear();
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+        if (labels.isDynamic(cloud.labels[i])) out.push_back(cloud.points[i]);
+    }
 }
 
 /// Erases the points of `cloud` flagged in `removed`, keeping the others in order.

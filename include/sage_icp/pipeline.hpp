@@ -194,8 +194,11 @@ class SageICP {
                    result.preprocess, cloud, buffers_.preprocess, threads_);
         const auto t1 = Clock::now();
         if (runsDynamicRemoval()) {
-            result.dynamic =
-                detectDynamicInstances(cloud, labels_, config_.dynamic_removal, threads_);
+            const bool motion_check = config_.dynamic_removal.motion_check;
+            const PreviousScan previous{previous_scan_, last_delta_};
+            result.dynamic = detectDynamicInstances(cloud, labels_, config_.dynamic_removal,
+                                                    threads_, motion_check ? &previous : nullptr);
+            if (motion_check) vehiclePoints(cloud, labels_, previous_scan_);
             if (result.dynamic.removed_points > 0) removeFlagged(cloud, result.dynamic.removed);
         }
         const auto t1b = Clock::now();
@@ -333,7 +336,8 @@ class SageICP {
     int threads_;
     Eigen::Isometry3d last_pose_ = Eigen::Isometry3d::Identity();
     Eigen::Isometry3d last_delta_ = Eigen::Isometry3d::Identity();
-    bool started_ = false;  ///< a frame has been registered
+    bool started_ = false;                        ///< a frame has been registered
+    std::vector<Eigen::Vector3d> previous_scan_;  ///< the last scan's vehicles (RDI's motion check)
     FrameBuffers buffers_;
 };
 

@@ -78,6 +78,11 @@ struct SemanticParameters {
     bool map_min_spacing = false;
     double map_spacing = 0.0;  ///< [m]; 0: sqrt(map_voxel_size^2 / N1)
     bool map_semantic_spacing = false;
+    /// Not in the paper: RDI's motion check (DynamicRemovalSetting::motion_check) and its gate [m]
+    /// and minimum support.
+    bool rdi_motion_check = false;
+    double rdi_motion_gate = 0.2;
+    double rdi_min_support = 0.9;
 };
 
 inline SemanticParameters kittiOdometryParameters() {
@@ -105,6 +110,9 @@ typename Pipeline::Config semanticConfig(const PresetOptions &options,
     typename Pipeline::Config c;
     c.pipeline = pipelineSetting(options);
     c.dynamic_removal.theta0 = params.theta0;
+    c.dynamic_removal.motion_check = params.rdi_motion_check;
+    c.dynamic_removal.motion_gate = params.rdi_motion_gate;
+    c.dynamic_removal.min_support = params.rdi_min_support;
     using Config = typename Pipeline::Config;
     if constexpr (std::is_same_v<decltype(Config::downsample), ClassWiseVoxelDownsample::Setting>) {
         c.downsample.voxel_sizes = params.voxel_sizes;

@@ -9,7 +9,11 @@
 #include <nanoflann.hpp>
 
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <array>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <vector>
@@ -137,6 +141,94 @@ class StaticNeighbourhood {
     double max_radius_;
     std::vector<Eigen::Vector3d> points_;
     std::vector<std::uint8_t> landmark_;
+    PointVectorAdaptor adaptor_;
+    std::unique_ptr<PointVectorTree> tree_;
+};
+
+/// The points of `instance` within `depth` [m] of each end of its horizontal principal axis (the
+/// direction a vehicle drives along): {rear, front} in either order.
+inline std::array<std::vector<Eigen::Vector3d>, 2> endsOf(
+    const std::vector<Eigen::Vector3d> &instance, double depth) {
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (const auto &p : instance) mean += p.head<2>();
+    mean /= static_cast<double>(instance.size());
+    Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+    for (const auto &p : instance) {
+        const Eigen::Vector2d d = p.head<2>() - mean;
+        cov += d * d.transpose();
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> solver(cov);
+    const Eigen::Vector2d axis = solver.eigenvectors().col(1);  // the larger eigenvalue's
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const auto &p : instance) {
+        const double t = axis.dot(p.head<2>() - mean);
+        lo = std::min(lo, t);
+        hi = std::max(hi, t);
+    }
+    std::array<std::vector<Eigen::Vector3d>, 2> ends;
+    for (const auto &p : instance) {
+        const double t = axis.dot(p.head<2>() - mean);
+        if (t < lo + depth) ends[0].push_back(p);
+        if (t > hi - depth) ends[1].push_back(p);
+    }
+    return ends;
+}
+
+/// The previous scan's points near the current vehicle points, for RDI's motion check: which
+/// fraction of an instance's points has a previous-scan point within a radius. Like
+/// StaticNeighbourhood, the tree holds only points in the 27 cells around a query's cell.
+class PreviousScanNeighbourhood {
+  public:
+    /// `previous` and `queries` in the same (the previous scan's) coordinates.
+    PreviousScanNeighbourhood(const std::vector<Eigen::Vector3d> &previous,
+                              const std::vector<Eigen::Vector3d> &queries,
+                              double radius)
+        : radius_(radius), adaptor_{points_} {
+        tsl::robin_set<Voxel, VoxelHash> query_cells;
+        for (const auto &q : queries) query_cells.insert(toVoxel(q, radius));
+        for (const auto &p : previous) {
+            const Voxel c = toVoxel(p, radius);
+            bool near = false;
+            for (int dx = -1; dx <= 1 && !near; ++dx) {
+                for (int dy = -1; dy <= 1 && !near; ++dy) {
+                    for (int dz = -1; dz <= 1 && !near; ++dz) {
+                        near = query_cells.count(c + Voxel(dx, dy, dz)) != 0;
+                    }
+                }
+            }
+            if (near) points_.push_back(p);
+        }
+        tree_ = std::make_unique<PointVectorTree>(3, adaptor_,
+                                                  nanoflann::KDTreeSingleIndexAdaptorParams(10));
+    }
+
+    /// The fraction of `queries` with a point within the radius (0 for no queries).
+    double support(const std::vector<Eigen::Vector3d> &queries) const {
+        if (queries.empty() || points_.empty()) return 0.0;
+        std::size_t hits = 0;
+        for (const auto &q : queries) {
+            AnyWithin any{radius_ * radius_};
+            tree_->findNeighbors(any, q.data(), nanoflann::SearchParams());
+            hits += any.found ? 1 : 0;
+        }
+        return static_cast<double>(hits) / static_cast<double>(queries.size());
+    }
+
+  private:
+    // nanoflann result set that stops at the first point within the radius (squared distances).
+    struct AnyWithin {
+        double radius2;
+        bool found = false;
+        bool addPoint(double d2, std::uint32_t) {
+            if (d2 < radius2) found = true;
+            return !found;
+        }
+        double worstDist() const { return radius2; }
+        bool full() const { return true; }
+    };
+
+    double radius_;
+    std::vector<Eigen::Vector3d> points_;
     PointVectorAdaptor adaptor_;
     std::unique_ptr<PointVectorTree> tree_;
 };
