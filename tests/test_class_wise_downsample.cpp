@@ -1,10 +1,12 @@
 // Semantic subsampling (ClassWiseVoxelDownsample): one grid per label group with its own size,
-// KISS-ICP's first-point rule inside each group, and small objects that survive it.
-#include <tsl/robin_map.h>
-
+// the first-point rule inside each group, and small objects that survive it.
+#include <algorithm>
+#include <array>
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <cstdio>
 #include <map>
+#include <numeric>
 #include <random>
 #include <set>
 
@@ -118,10 +120,9 @@ TEST_CASE("ClassWiseVoxelDownsample: a pole inside building voxels survives", "[
     CHECK(poles(source) == 4);
 }
 
-TEST_CASE("Downsampling reuses its tables without changing a result", "[downsample]") {
-    // The policies keep their hash tables and output memory between calls; a table is reused only
-    // when it has the layout a fresh one would have, so a long-lived policy must give exactly what
-    // a new one gives, call after call, whatever the input sizes.
+TEST_CASE("Downsampling reuses its scratch without changing a result", "[downsample]") {
+    // The policies keep their scratch and output memory between calls: a long-lived policy must
+    // give exactly what a new one gives, call after call, whatever the input sizes.
     const SemanticKittiLabels labels;
     const std::vector<sage_icp::Label> classes = {0, 40, 50, 70, 80, 81, 10};
     ClassWiseVoxelDownsample classwise;
@@ -145,39 +146,55 @@ TEST_CASE("Downsampling reuses its tables without changing a result", "[downsamp
 
 namespace {
 
-/// KISS-ICP's downsampling itself: every point into a tsl::robin_map reserved for all of them.
-LabelledCloud kissVoxelDownsample(const LabelledCloud &in, double voxel_size) {
-    tsl::robin_map<sage_icp::Voxel, std::size_t, sage_icp::VoxelHash> grid;
-    grid.reserve(in.size());
-    for (std::size_t i = 0; i < in.size(); ++i)
-        grid.insert({sage_icp::toVoxel(in.points[i], voxel_size), i});
+/// The rule written out plainly: the first input point of every voxel (std::map over voxels), the
+/// kept points in input order.
+LabelledCloud firstPointsInInputOrder(const LabelledCloud &in, double voxel_size) {
+    std::map<std::array<int, 3>, std::size_t> first;
+    for (std::size_t i = 0; i < in.size(); ++i) {
+        const Voxel v = sage_icp::toVoxel(in.points[i], voxel_size);
+        first.insert({{v.x(), v.y(), v.z()}, i});
+    }
+    std::vector<std::size_t> kept;
+    for (const auto &kv : first) kept.push_back(kv.second);
+    std::sort(kept.begin(), kept.end());
     LabelledCloud out;
-    for (const auto &[voxel, i] : grid) out.push_back(in.points[i], in.labels[i]);
+    for (const std::size_t i : kept) out.push_back(in.points[i], in.labels[i]);
     return out;
 }
 
 }  // namespace
 
-TEST_CASE("Downsampling emits KISS-ICP's robin_map order for any size and thread count",
+TEST_CASE("Downsampling keeps the first input point of each voxel, in input order, any threads",
           "[downsample]") {
-    // The order is computed without the table (detail/robin_map_order.hpp). Small clouds with
-    // few voxels, dense clouds (long probe runs, runs wrapping past the last bucket) and scan-like
-    // clouds, each against the real tsl::robin_map.
+    // Small clouds with few voxels, dense ones (many points per voxel) and wide ones (many
+    // voxels, several blocks), ring-ordered ones (runs of a voxel, dropped early) and shuffled
+    // ones; 1, 2 and 4 threads; labels carried along.
     sage_icp::detail::FirstPointScratch scratch;
     std::size_t checked = 0;
-    for (std::uint32_t seed = 1; seed <= 300; ++seed) {
+    for (std::uint32_t seed = 1; seed <= 120; ++seed) {
         std::mt19937_64 rng(seed);
-        const std::size_t n = seed <= 200 ? 1 + rng() % 64 : 1 + rng() % 40000;
+        const std::size_t n = seed <= 60 ? 1 + rng() % 64 : 1 + rng() % 40000;
         const double extent = seed % 3 == 0 ? 2.0 : seed % 3 == 1 ? 20.0 : 400.0;
         const auto u = [&] { return extent * (2.0 * uniform01(rng) - 1.0); };
         LabelledCloud in;
         for (std::size_t i = 0; i < n; ++i) {
             const double x = u(), y = u(), z = 0.1 * u();
-            in.push_back(Eigen::Vector3d(x, y, z), sage_icp::Label(i % 7));
+            in.push_back(Eigen::Vector3d(x, y, z), sage_icp::Label(rng() % 7));
+        }
+        if (seed % 2 == 0) {  // ring-like: sorted by azimuth, so neighbours share voxels
+            std::vector<std::size_t> order(n);
+            std::iota(order.begin(), order.end(), std::size_t{0});
+            std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+                return std::atan2(in.points[a].y(), in.points[a].x()) <
+                       std::atan2(in.points[b].y(), in.points[b].x());
+            });
+            LabelledCloud sorted;
+            for (const std::size_t i : order) sorted.push_back(in.points[i], in.labels[i]);
+            in = sorted;
         }
         const double voxel_size = 0.25 + 0.25 * (seed % 6);
-        const LabelledCloud expected = kissVoxelDownsample(in, voxel_size);
-        for (const int threads : {1, 2, 3}) {
+        const LabelledCloud expected = firstPointsInInputOrder(in, voxel_size);
+        for (const int threads : {1, 2, 4}) {
             LabelledCloud out;
             sage_icp::detail::firstPointPerVoxel(in, nullptr, in.size(), voxel_size, scratch, out,
                                                  threads);
@@ -187,8 +204,22 @@ TEST_CASE("Downsampling emits KISS-ICP's robin_map order for any size and thread
             ++checked;
         }
     }
-    CHECK(checked == 900);
-    // Real scans: every KITTI frame at the pipeline's 0.5 and 1.5 m.
+    CHECK(checked == 360);
+    // An index list selects the points (as ClassWiseVoxelDownsample's groups do).
+    const LabelledCloud in = randomCloud(30000, {0, 40}, 9);
+    std::vector<std::uint32_t> odd;
+    LabelledCloud odd_cloud;
+    for (std::uint32_t i = 1; i < in.size(); i += 2) {
+        odd.push_back(i);
+        odd_cloud.push_back(in.points[i], in.labels[i]);
+    }
+    for (const int threads : {1, 2, 4}) {
+        LabelledCloud out;
+        sage_icp::detail::firstPointPerVoxel(in, odd.data(), odd.size(), 0.5, scratch, out,
+                                             threads);
+        CHECK(out.points == firstPointsInInputOrder(odd_cloud, 0.5).points);
+    }
+    // Real scans: KITTI frames at the pipeline's 0.5 and 1.5 m.
     if (sage_icp::test::haveData("kitti/sequences/00/velodyne/000000.bin")) {
         const auto dir = sage_icp::test::dataDir() / "kitti/sequences/00/velodyne";
         for (int f = 0; f < 11; f += 5) {
@@ -199,13 +230,55 @@ TEST_CASE("Downsampling emits KISS-ICP's robin_map order for any size and thread
                 in.push_back(Eigen::Vector3d(p.x, p.y, p.z), 0);
             }
             for (const double voxel_size : {0.5, 1.5}) {
-                LabelledCloud out;
-                sage_icp::detail::firstPointPerVoxel(in, nullptr, in.size(), voxel_size, scratch,
-                                                     out, 2);
-                CHECK(out.points == kissVoxelDownsample(in, voxel_size).points);
+                for (const int threads : {1, 2}) {
+                    LabelledCloud out;
+                    sage_icp::detail::firstPointPerVoxel(in, nullptr, in.size(), voxel_size,
+                                                         scratch, out, threads);
+                    CHECK(out.points == firstPointsInInputOrder(in, voxel_size).points);
+                }
             }
         }
     }
+}
+
+TEST_CASE("Downsampling never merges voxels beyond the packable range", "[downsample]") {
+    // Cells more than 2^20 voxels from the origin take the exact path: two points one voxel apart
+    // stay two voxels, two in one voxel become one, wherever they are and mixed with near points.
+    const double v = 1.0;
+    LabelledCloud in;
+    for (const double far : {0.0, 2e6, -3e9, 1e15, 1e300}) {
+        in.push_back({far + 0.25, 1.0, 0.0}, 1);
+        in.push_back({far + 0.5, 1.0, 0.0}, 2);  // the previous point's voxel
+        in.push_back({0.5, far, 0.0}, 3);
+        in.push_back({0.5, far, 1.5}, 4);  // one voxel up in z
+        in.push_back({1.0, 2.0, 3.0}, 5);  // a near point between them
+    }
+    {
+        sage_icp::detail::FirstPointScratch scratch;
+        LabelledCloud out;
+        sage_icp::detail::firstPointPerVoxel(in, nullptr, in.size(), v, scratch, out, 1);
+        // Per far value: one of the two same-voxel points, the two z-neighbours; the near point
+        // (1, 2, 3) once in all.
+        std::map<std::array<double, 3>, int> expected_voxels;
+        for (std::size_t i = 0; i < in.size(); ++i) {
+            const auto &p = in.points[i];
+            expected_voxels.insert(
+                {{std::floor(p.x() / v), std::floor(p.y() / v), std::floor(p.z() / v)}, 0});
+        }
+        CHECK(out.size() == expected_voxels.size());
+        std::set<std::array<double, 3>> seen;
+        for (const auto &p : out.points) {
+            CHECK(seen.insert({std::floor(p.x() / v), std::floor(p.y() / v), std::floor(p.z() / v)})
+                      .second);
+        }
+    }
+    LabelledCloud bad = in;
+    bad.push_back({std::nan(""), 0.0, 0.0}, 0);
+    sage_icp::detail::FirstPointScratch scratch;
+    LabelledCloud out;
+    CHECK_THROWS_AS(
+        sage_icp::detail::firstPointPerVoxel(bad, nullptr, bad.size(), v, scratch, out, 1),
+        std::invalid_argument);
 }
 
 TEST_CASE("ClassWiseVoxelDownsample: bad voxel sizes are refused", "[downsample]") {

@@ -1,14 +1,23 @@
-// KISS-ICP's voxel downsampling rule, shared by the DownsamplePolicies: keep the first point (in
-// input order) of every voxel, emitted in the order KISS-ICP's table visits them. Which points the
-// 1.5 v pass then keeps depends on that order, and so do the poses; matching it reproduces
-// KISS-ICP's (measured: bench/RESULTS.md, 'Measurements behind design choices'). The order is
-// deterministic.
+// The voxel downsampling rule shared by the DownsamplePolicies: keep the first point (in input
+// order) of every occupied voxel, and emit the kept points in input order.
 //
-// KISS-ICP inserts every point into a tsl::robin_map reserved for all of them. Here the voxels are
-// found in parallel instead (each thread owns a range of that table's home buckets, so it sees
-// every point of its voxels, in input order) and the table's iteration order is computed from the
-// distinct voxels alone (robin_map_order.hpp). Same output for any thread count; no allocation
-// once the scratch has its sizes.
+// Each point's voxel is packed into one 64-bit key, the (key, position) pairs are sorted by key with
+// a stable radix sort, so by (key, position), and the first position of every key is kept. Which
+// points are kept and their order depend on the input alone: the same for any thread count (the
+// threads only compute the keys, in fixed blocks). No allocation once the scratch has its sizes.
+//
+// KISS-ICP 1.2.3 keeps the same points per pass but emits them in its tsl::robin_map's iteration
+// order, so its 1.5 v pass (which takes the 0.5 v pass's output as input) can keep other points
+// and its poses differ slightly from this rule's (measured against KISS-ICP 1.2.3 itself:
+// bench/RESULTS.md, 'KISS-ICP 1.2.3 equivalence'). The pipeline re-sorts the registered points along
+// a Z-order curve anyway (spatial_order.hpp); the 0.5 v pass enters the map in this order.
+//
+// Packing: a voxel's key is its cell coordinates minus the smallest in the cloud, with just as many
+// bits per axis as the cloud's extent needs (at most 21, so at most 63 in all). That is exact for
+// every cell within 2^20 cells of the origin (2^20 x 0.25 m = 262 km). A point beyond that (or a
+// cell index past int's range, where toVoxel would overflow) is not packed but kept on an exact
+// path: its cell as three doubles, compared exactly, so it is never merged with another voxel.
+// A non-finite coordinate throws std::invalid_argument (the pipeline drops those in preprocess).
 #pragma once
 
 #include <algorithm>
@@ -21,58 +30,55 @@
 #include <vector>
 
 #include "sage_icp/detail/parallel.hpp"
-#include "sage_icp/detail/robin_map_order.hpp"
 #include "sage_icp/labelled_cloud.hpp"
 #include "sage_icp/voxel.hpp"
 
 namespace sage_icp::detail {
 
-/// tsl::robin_map::reserve(n)'s bucket count: ceil(n / 0.5) (its default max load factor) rounded
-/// up to a power of two.
-inline std::uint64_t robinMapBucketCount(std::size_t n) {
-    const auto wanted = static_cast<std::uint64_t>(std::ceil(float(n) / 0.5f));
-    std::uint64_t p = 1;
-    while (p < wanted) p <<= 1;
-    return wanted == 0 ? 0 : p;
-}
-
-struct FirstPointCandidate {
-    Voxel voxel;
-    std::uint32_t home;  ///< bucket of KISS-ICP's table
-    std::uint32_t rank;  ///< position in the input
+/// Memory reused by firstPointPerVoxel between calls (one per grid; not shared between threads).
+struct FirstPointScratch {
+    struct Candidate {
+        Voxel voxel;         ///< valid when !far
+        std::uint32_t rank;  ///< position k in the input
+        bool far;            ///< outside the packable range: on the exact path
+    };
+    struct Keyed {
+        std::uint64_t key;
+        std::uint32_t pos;  ///< position in `kept` (candidates in input order)
+    };
+    struct FarCell {
+        std::array<double, 3> cell;
+        std::uint32_t pos;
+    };
+    std::vector<Candidate> candidates;  ///< block b's start at b * kBlock, block_sizes[b] of them
+    std::vector<std::uint32_t> block_sizes;
+    std::vector<std::array<int, 6>> block_bounds;  ///< per block: min x, y, z, max x, y, z
+    std::vector<std::uint32_t> ranks;              ///< every candidate's rank, in input order
+    std::vector<Keyed> keyed, sort_buffer;
+    std::vector<FarCell> far;
+    std::vector<char> keep;  ///< per position in `ranks`
 };
 
-/// Stable LSD radix sort of `list` by home (`bits` wide), 11 bits per pass.
-inline void radixSortByHome(std::vector<FirstPointCandidate> &list,
-                            std::vector<FirstPointCandidate> &buffer,
-                            int bits) {
+/// Stable LSD radix sort of `list` by the low `bits` bits of its keys, 11 bits per pass.
+inline void radixSortByKey(std::vector<FirstPointScratch::Keyed> &list,
+                           std::vector<FirstPointScratch::Keyed> &buffer,
+                           int bits) {
     constexpr int kDigit = 11;
+    constexpr std::uint64_t kMask = (std::uint64_t{1} << kDigit) - 1;
     std::array<std::uint32_t, std::size_t{1} << kDigit> count;
     buffer.resize(list.size());
     for (int shift = 0; shift < bits; shift += kDigit) {
         count.fill(0u);
-        const std::uint32_t mask = (1u << kDigit) - 1;
-        for (const auto &c : list) ++count[(c.home >> shift) & mask];
+        for (const auto &c : list) ++count[(c.key >> shift) & kMask];
         std::uint32_t sum = 0;
         for (auto &n : count) sum += std::exchange(n, sum);
-        for (const auto &c : list) buffer[count[(c.home >> shift) & mask]++] = c;
+        for (const auto &c : list) buffer[count[(c.key >> shift) & kMask]++] = c;
         list.swap(buffer);
     }
 }
 
-/// Memory reused by firstPointPerVoxel between calls (one per grid; not shared between threads).
-struct FirstPointScratch {
-    /// Block b's candidates start at b * kBlock; block_sizes[b] of them.
-    std::vector<FirstPointCandidate> candidates;
-    std::vector<std::uint32_t> block_sizes;
-    std::vector<std::vector<FirstPointCandidate>> lists, sort_buffers;  ///< per shard
-    std::vector<std::vector<HomedKey>> firsts;  ///< per shard: (home, rank) of each first point
-    std::vector<HomedKey> keys;
-    RobinMapOrder order;
-};
-
 /// Appends to `out` the first point of every voxel of edge `voxel_size` among in[indices[k]],
-/// k = 0..count-1 (or among all of `in` when `indices` is null), in KISS-ICP's order.
+/// k = 0..count-1 (or among all of `in` when `indices` is null), in input order.
 inline void firstPointPerVoxel(const LabelledCloud &in,
                                const std::uint32_t *indices,
                                std::size_t count,
@@ -84,71 +90,105 @@ inline void firstPointPerVoxel(const LabelledCloud &in,
         throw std::length_error("firstPointPerVoxel: more than 2^32 - 1 points");
     }
     if (count == 0) return;
-    const std::uint64_t buckets = robinMapBucketCount(count);
-    int log2_buckets = 0;
-    while ((std::uint64_t{1} << log2_buckets) < buckets) ++log2_buckets;
+    constexpr double kPackable = 1 << 20;  // |cell| below this packs into 21 bits per axis
     const auto point = [&](std::size_t k) { return indices != nullptr ? indices[k] : k; };
     // Threads pay off from a few thousand points on; the output does not depend on them.
     const int used_threads = count < 16384 ? 1 : std::max(1, threads);
-    const auto shards = static_cast<std::size_t>(used_threads);
-    // Shard s owns the s-th of `shards` equal ranges of home buckets.
-    const auto shardOf = [&](std::uint64_t home) { return (home * shards) >> log2_buckets; };
     constexpr std::size_t kBlock = 8192;
     const std::size_t blocks = (count + kBlock - 1) / kBlock;
-    // 1. Voxel and home bucket of every point, in fixed blocks. Scans arrive ring by ring: a
-    // point in its predecessor's voxel is never a first and is dropped here (most of them).
+    constexpr int kMax = std::numeric_limits<int>::max(), kMin = std::numeric_limits<int>::min();
+    // 1. The voxel of every point, in fixed blocks. Scans arrive ring by ring: a point in its
+    // predecessor's voxel is never a first and is dropped here (most of them).
+    const auto cellOf = [&](std::size_t k, Voxel &v) {
+        const Eigen::Vector3d q = in.points[point(k)] / voxel_size;
+        if (!(q.cwiseAbs().maxCoeff() < kPackable)) return false;  // also NaN
+        v = Voxel(floorToInt(q.x()), floorToInt(q.y()), floorToInt(q.z()));
+        return true;
+    };
     scratch.candidates.resize(count);
     scratch.block_sizes.resize(blocks);
+    scratch.block_bounds.resize(blocks);
     parallelFor(blocks, used_threads, [&](std::size_t b) {
         const std::size_t first = b * kBlock, end = std::min(count, first + kBlock);
-        FirstPointCandidate *kept = scratch.candidates.data() + first;
+        FirstPointScratch::Candidate *kept = scratch.candidates.data() + first;
+        std::array<int, 6> bounds{kMax, kMax, kMax, kMin, kMin, kMin};
         std::uint32_t n = 0;
-        Voxel previous = first > 0 ? toVoxel(in.points[point(first - 1)], voxel_size) : Voxel();
+        Voxel previous;
+        bool previous_near = first > 0 && cellOf(first - 1, previous);
         for (std::size_t k = first; k < end; ++k) {
-            const Voxel voxel = toVoxel(in.points[point(k)], voxel_size);
-            if (k > 0 && voxel == previous) continue;
+            Voxel voxel;
+            const bool near = cellOf(k, voxel);
+            if (near && previous_near && voxel == previous) continue;
             previous = voxel;
-            kept[n++] = {voxel, static_cast<std::uint32_t>(VoxelHash()(voxel) & (buckets - 1)),
-                         static_cast<std::uint32_t>(k)};
+            previous_near = near;
+            kept[n++] = {voxel, static_cast<std::uint32_t>(k), !near};
+            if (!near) continue;
+            for (int a = 0; a < 3; ++a) {
+                bounds[a] = std::min(bounds[a], voxel[a]);
+                bounds[a + 3] = std::max(bounds[a + 3], voxel[a]);
+            }
         }
         scratch.block_sizes[b] = n;
+        scratch.block_bounds[b] = bounds;
     });
-    // 2. Per shard: its candidates sorted by (home, rank) (stable radix sort of the input-ordered
-    // list), where a voxel's points are adjacent and its first point leads; keep those.
-    for (auto *v : {&scratch.lists, &scratch.sort_buffers}) v->resize(std::max(v->size(), shards));
-    scratch.firsts.resize(std::max(scratch.firsts.size(), shards));
-    parallelFor(shards, used_threads, [&](std::size_t s) {
-        auto &list = scratch.lists[s];
-        list.clear();
-        for (std::size_t b = 0; b < blocks; ++b) {
-            const FirstPointCandidate *c = scratch.candidates.data() + b * kBlock;
-            for (std::uint32_t i = 0; i < scratch.block_sizes[b]; ++i) {
-                if (shards == 1 || shardOf(c[i].home) == s) list.push_back(c[i]);
-            }
+    std::array<int, 6> bounds{kMax, kMax, kMax, kMin, kMin, kMin};
+    for (const auto &bb : scratch.block_bounds) {
+        for (int a = 0; a < 3; ++a) {
+            bounds[a] = std::min(bounds[a], bb[a]);
+            bounds[a + 3] = std::max(bounds[a + 3], bb[a + 3]);
         }
-        radixSortByHome(list, scratch.sort_buffers[s], log2_buckets);
-        auto &firsts = scratch.firsts[s];
-        firsts.clear();
-        for (std::size_t a = 0; a < list.size();) {
-            std::size_t b = a + 1;
-            while (b < list.size() && list[b].home == list[a].home) ++b;
-            for (std::size_t k = a; k < b; ++k) {  // a group is one voxel but for hash collisions
-                bool first = true;
-                for (std::size_t j = a; j < k && first; ++j) first = list[j].voxel != list[k].voxel;
-                if (first) firsts.push_back({list[k].home, list[k].rank});
-            }
-            a = b;
-        }
-    });
-    auto &keys = scratch.keys;
-    keys.clear();
-    for (std::size_t s = 0; s < shards; ++s) {
-        keys.insert(keys.end(), scratch.firsts[s].begin(), scratch.firsts[s].end());
     }
-    scratch.order.apply(keys, buckets);
-    out.reserve(out.size() + keys.size());
-    for (const HomedKey &key : keys) {
-        const std::size_t i = point(key.index);
+    // 2. Keys: per axis as many bits as the cloud's extent along it needs (x the most significant).
+    std::array<int, 3> width{0, 0, 0};
+    for (int a = 0; a < 3; ++a) {
+        const auto span = static_cast<std::uint32_t>(std::int64_t{bounds[a + 3]} - bounds[a]);
+        while (bounds[a] <= bounds[a + 3] && (span >> width[a]) != 0) ++width[a];
+    }
+    scratch.ranks.clear();
+    scratch.keyed.clear();
+    scratch.far.clear();
+    for (std::size_t b = 0; b < blocks; ++b) {
+        const FirstPointScratch::Candidate *c = scratch.candidates.data() + b * kBlock;
+        for (std::uint32_t i = 0; i < scratch.block_sizes[b]; ++i) {
+            const auto pos = static_cast<std::uint32_t>(scratch.ranks.size());
+            scratch.ranks.push_back(c[i].rank);
+            if (c[i].far) {
+                const Eigen::Vector3d q = in.points[point(c[i].rank)] / voxel_size;
+                if (!q.allFinite()) {
+                    throw std::invalid_argument("firstPointPerVoxel: a non-finite point");
+                }
+                scratch.far.push_back(
+                    {{std::floor(q.x()), std::floor(q.y()), std::floor(q.z())}, pos});
+                continue;
+            }
+            std::uint64_t key = 0;
+            for (int a = 0; a < 3; ++a) {
+                key = key << width[a] |
+                      static_cast<std::uint64_t>(std::int64_t{c[i].voxel[a]} - bounds[a]);
+            }
+            scratch.keyed.push_back({key, pos});
+        }
+    }
+    // 3. Sorted by (key, position), a voxel's candidates are adjacent and its first point leads.
+    radixSortByKey(scratch.keyed, scratch.sort_buffer, width[0] + width[1] + width[2]);
+    std::sort(scratch.far.begin(), scratch.far.end(), [](const auto &a, const auto &b) {
+        return a.cell != b.cell ? a.cell < b.cell : a.pos < b.pos;
+    });
+    scratch.keep.assign(scratch.ranks.size(), 0);
+    for (std::size_t i = 0; i < scratch.keyed.size(); ++i) {
+        if (i == 0 || scratch.keyed[i].key != scratch.keyed[i - 1].key) {
+            scratch.keep[scratch.keyed[i].pos] = 1;
+        }
+    }
+    for (std::size_t i = 0; i < scratch.far.size(); ++i) {
+        if (i == 0 || scratch.far[i].cell != scratch.far[i - 1].cell) {
+            scratch.keep[scratch.far[i].pos] = 1;
+        }
+    }
+    // 4. The kept points in input order.
+    for (std::size_t pos = 0; pos < scratch.ranks.size(); ++pos) {
+        if (!scratch.keep[pos]) continue;
+        const std::size_t i = point(scratch.ranks[pos]);
         out.push_back(in.points[i], in.labels[i]);
     }
 }
