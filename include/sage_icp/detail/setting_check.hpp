@@ -72,6 +72,17 @@ class SettingCheck {
                                         " must be finite and > 0, got " + settingValue(v));
         }
     }
+    /// For a setting where 0 means "inherit": replaces a 0 `value` with `inherited` (named
+    /// `inherited_name`, e.g. "the pipeline's voxel size"), which inheritedPositive checks first.
+    /// The maps' static validated() resolves their settings with it before any member uses them.
+    void inherit(double &value,
+                 const std::string &name,
+                 const char *inherited_name,
+                 double inherited) const {
+        if (value != 0.0) return;
+        inheritedPositive(name, inherited_name, inherited);
+        value = inherited;
+    }
     void atLeast(const std::string &name, long long v, long long min) const {
         if (v < min) refuse(name, ">= " + std::to_string(min), settingValue(v));
     }

@@ -74,25 +74,20 @@ class AdaptiveVoxelMap {
     };
 
     AdaptiveVoxelMap(const Setting &setting, double pipeline_voxel_size, double max_range)
-        : store_(setting.voxel_size > 0.0 ? setting.voxel_size : pipeline_voxel_size),
-          n1_(static_cast<std::size_t>(std::max(setting.n1, 0))),
-          n2_(static_cast<std::size_t>(std::max(setting.n2, 0))),
-          max_distance_(setting.max_distance > 0.0 ? setting.max_distance : max_range),
-          prune_by_(setting.prune_by),
-          min_spacing2_(!setting.min_spacing || setting.n1 <= 0 ? 0.0
-                        : setting.spacing > 0.0
-                            ? setting.spacing * setting.spacing
-                            : store_.voxelSize() * store_.voxelSize() / setting.n1),
-          semantic_spacing_(setting.semantic_spacing && min_spacing2_ > 0.0) {
-        setting.validate();
-        const detail::SettingCheck check("adaptive_voxel_map.hpp");
-        if (setting.voxel_size == 0.0) {
-            check.inheritedPositive("voxel_size", "the pipeline's voxel size", pipeline_voxel_size);
-        }
-        if (setting.max_distance == 0.0) {
-            check.inheritedPositive("max_distance", "the pipeline's max_range", max_range);
-        }
-    }
+        : setting_(validated(setting, pipeline_voxel_size, max_range)),
+          store_(setting_.voxel_size),
+          n1_(static_cast<std::size_t>(setting_.n1)),
+          n2_(static_cast<std::size_t>(setting_.n2)),
+          max_distance_(setting_.max_distance),
+          prune_by_(setting_.prune_by),
+          min_spacing2_(!setting_.min_spacing ? 0.0
+                        : setting_.spacing > 0.0
+                            ? setting_.spacing * setting_.spacing
+                            : setting_.voxel_size * setting_.voxel_size / setting_.n1),
+          semantic_spacing_(setting_.semantic_spacing && min_spacing2_ > 0.0) {}
+
+    /// The setting as the map uses it: checked, its 0s replaced by the pipeline's values.
+    const Setting &setting() const { return setting_; }
 
     /// Inserts the frame's points (world frame, in order), then prunes around `origin`.
     template <class Labels>
@@ -245,6 +240,16 @@ class AdaptiveVoxelMap {
         return Insertion::kAdded;
     }
 
+    /// Throws std::invalid_argument naming the first invalid setting (an inherited value too).
+    static Setting validated(Setting s, double pipeline_voxel_size, double max_range) {
+        s.validate();
+        const detail::SettingCheck check("adaptive_voxel_map.hpp");
+        check.inherit(s.voxel_size, "voxel_size", "the pipeline's voxel size", pipeline_voxel_size);
+        check.inherit(s.max_distance, "max_distance", "the pipeline's max_range", max_range);
+        return s;
+    }
+
+    Setting setting_;  ///< first: every other member is initialised from it
     detail::VoxelStore store_;
     tsl::robin_set<Voxel, VoxelHash> keys_;  ///< the store's voxels, for pruning by centre
     std::size_t n1_;

@@ -42,21 +42,16 @@ class VoxelHashMap {
     };
 
     VoxelHashMap(const Setting &setting, double pipeline_voxel_size, double max_range)
-        : store_(setting.voxel_size > 0.0 ? setting.voxel_size : pipeline_voxel_size),
-          max_points_(static_cast<std::size_t>(setting.max_points_per_voxel)),
-          max_distance_(setting.max_distance > 0.0 ? setting.max_distance : max_range),
-          min_spacing2_(setting.spacing > 0.0 ? setting.spacing * setting.spacing
-                                              : store_.voxelSize() * store_.voxelSize() /
-                                                    setting.max_points_per_voxel) {
-        setting.validate();
-        const detail::SettingCheck check("voxel_hash_map.hpp");
-        if (setting.voxel_size == 0.0) {
-            check.inheritedPositive("voxel_size", "the pipeline's voxel size", pipeline_voxel_size);
-        }
-        if (setting.max_distance == 0.0) {
-            check.inheritedPositive("max_distance", "the pipeline's max_range", max_range);
-        }
-    }
+        : setting_(validated(setting, pipeline_voxel_size, max_range)),
+          store_(setting_.voxel_size),
+          max_points_(static_cast<std::size_t>(setting_.max_points_per_voxel)),
+          max_distance_(setting_.max_distance),
+          min_spacing2_(setting_.spacing > 0.0 ? setting_.spacing * setting_.spacing
+                                               : setting_.voxel_size * setting_.voxel_size /
+                                                     setting_.max_points_per_voxel) {}
+
+    /// The setting as the map uses it: checked, its 0s replaced by the pipeline's values.
+    const Setting &setting() const { return setting_; }
 
     template <class Labels>
     void update(const LabelledCloud &world_points, const Eigen::Vector3d &origin, const Labels &) {
@@ -90,6 +85,16 @@ class VoxelHashMap {
         block.labels.push_back(label);
     }
 
+    /// Throws std::invalid_argument naming the first invalid setting (an inherited value too).
+    static Setting validated(Setting s, double pipeline_voxel_size, double max_range) {
+        s.validate();
+        const detail::SettingCheck check("voxel_hash_map.hpp");
+        check.inherit(s.voxel_size, "voxel_size", "the pipeline's voxel size", pipeline_voxel_size);
+        check.inherit(s.max_distance, "max_distance", "the pipeline's max_range", max_range);
+        return s;
+    }
+
+    Setting setting_;  ///< first: every other member is initialised from it
     detail::VoxelStore store_;
     std::size_t max_points_;
     double max_distance_;
