@@ -162,9 +162,26 @@ LabelledCloud firstPointsInInputOrder(const LabelledCloud &in, double voxel_size
     return out;
 }
 
+/// `out` (points of `in`, each once) re-ordered by their position in `in`.
+LabelledCloud inInputOrder(const LabelledCloud &in, const LabelledCloud &out) {
+    std::map<std::array<double, 3>, std::size_t> index_of;
+    for (std::size_t i = 0; i < in.size(); ++i) {
+        index_of.insert({{in.points[i].x(), in.points[i].y(), in.points[i].z()}, i});
+    }
+    std::vector<std::pair<std::size_t, std::size_t>> order;  // (input index, output index)
+    for (std::size_t k = 0; k < out.size(); ++k) {
+        const auto &p = out.points[k];
+        order.push_back({index_of.at({p.x(), p.y(), p.z()}), k});
+    }
+    std::sort(order.begin(), order.end());
+    LabelledCloud sorted;
+    for (const auto &[i, k] : order) sorted.push_back(out.points[k], out.labels[k]);
+    return sorted;
+}
+
 }  // namespace
 
-TEST_CASE("Downsampling keeps the first input point of each voxel, in input order, any threads",
+TEST_CASE("Downsampling keeps the first input point of each voxel, the same for any threads",
           "[downsample]") {
     // Small clouds with few voxels, dense ones (many points per voxel) and wide ones (many
     // voxels, several blocks), ring-ordered ones (runs of a voxel, dropped early) and shuffled
@@ -194,13 +211,20 @@ TEST_CASE("Downsampling keeps the first input point of each voxel, in input orde
         }
         const double voxel_size = 0.25 + 0.25 * (seed % 6);
         const LabelledCloud expected = firstPointsInInputOrder(in, voxel_size);
+        LabelledCloud one;
         for (const int threads : {1, 2, 4}) {
             LabelledCloud out;
             sage_icp::detail::firstPointPerVoxel(in, nullptr, in.size(), voxel_size, scratch, out,
                                                  threads);
             INFO("seed " << seed << ", n " << n << ", threads " << threads);
-            REQUIRE(out.points == expected.points);
-            REQUIRE(out.labels == expected.labels);
+            if (threads == 1) {
+                const LabelledCloud sorted = inInputOrder(in, out);
+                REQUIRE(sorted.points == expected.points);
+                REQUIRE(sorted.labels == expected.labels);  // each point keeps its label
+                one = out;
+            }
+            REQUIRE(out.points == one.points);  // same points in the same order
+            REQUIRE(out.labels == one.labels);
             ++checked;
         }
     }
@@ -217,7 +241,7 @@ TEST_CASE("Downsampling keeps the first input point of each voxel, in input orde
         LabelledCloud out;
         sage_icp::detail::firstPointPerVoxel(in, odd.data(), odd.size(), 0.5, scratch, out,
                                              threads);
-        CHECK(out.points == firstPointsInInputOrder(odd_cloud, 0.5).points);
+        CHECK(inInputOrder(in, out).points == firstPointsInInputOrder(odd_cloud, 0.5).points);
     }
     // Real scans: KITTI frames at the pipeline's 0.5 and 1.5 m.
     if (sage_icp::test::haveData("kitti/sequences/00/velodyne/000000.bin")) {
@@ -234,7 +258,8 @@ TEST_CASE("Downsampling keeps the first input point of each voxel, in input orde
                     LabelledCloud out;
                     sage_icp::detail::firstPointPerVoxel(in, nullptr, in.size(), voxel_size,
                                                          scratch, out, threads);
-                    CHECK(out.points == firstPointsInInputOrder(in, voxel_size).points);
+                    CHECK(inInputOrder(in, out).points ==
+                          firstPointsInInputOrder(in, voxel_size).points);
                 }
             }
         }

@@ -36,9 +36,9 @@ TEST_CASE("kiss on real KITTI 00 frames follows the ground truth and KISS-ICP 1.
         std::vector<Eigen::Isometry3d>(seq.poses().begin(), seq.poses().begin() + 11), seq.Tr());
 
     // Steps of KISS-ICP 1.2.3 itself on these frames (its Python pipeline, KITTI correction on).
-    // Within 3 cm (issue 16's tolerance), not 1 cm: the downsampling keeps the first point per
-    // voxel in input order, not in KISS-ICP's hash-table order, which changes which points the
-    // 1.5 v pass keeps (bench/run_kiss_equivalence.py measures the poses against KISS-ICP itself).
+    // Within 3 cm (issue 16's tolerance), not 1 cm: the downsampling emits its points in its own
+    // order, not in KISS-ICP's hash-table order, which changes which points the 1.5 v pass keeps
+    // (bench/run_kiss_equivalence.py measures the poses against KISS-ICP itself).
     const double kiss_steps[] = {0.701, 0.727, 0.705, 0.738, 0.743,
                                  0.763, 0.772, 0.805, 0.813, 0.805};
     for (std::size_t i = 1; i < poses.size(); ++i) {

@@ -1,23 +1,27 @@
 // The voxel downsampling rule shared by the DownsamplePolicies: keep the first point (in input
-// order) of every occupied voxel, and emit the kept points in input order.
+// order) of every occupied voxel, and emit the kept points in the order of a fixed scramble of
+// their voxel keys.
 //
-// Each point's voxel is packed into one 64-bit key, the (key, position) pairs are sorted by key with
-// a stable radix sort, so by (key, position), and the first position of every key is kept. Which
-// points are kept and their order depend on the input alone: the same for any thread count (the
-// threads only compute the keys, in fixed blocks). No allocation once the scratch has its sizes.
+// Each point's voxel is packed into one integer key, scrambled by a bijection (so distinct voxels
+// keep distinct keys), and the (key, input position) pairs are sorted by key with a stable radix
+// sort, so by (key, position): the first pair of every key is its voxel's first point. Which points
+// are kept and their order depend on the input alone: the same for any thread count (the threads
+// only compute the voxels, in fixed blocks). No allocation once the scratch has its sizes.
 //
-// KISS-ICP 1.2.3 keeps the same points per pass but emits them in its tsl::robin_map's iteration
-// order, so its 1.5 v pass (which takes the 0.5 v pass's output as input) can keep other points
-// and its poses differ slightly from this rule's (measured against KISS-ICP 1.2.3 itself:
-// bench/RESULTS.md, 'KISS-ICP 1.2.3 equivalence'). The pipeline re-sorts the registered points along
-// a Z-order curve anyway (spatial_order.hpp); the 0.5 v pass enters the map in this order.
+// Why scrambled and not input order: the pipeline's 1.5 v pass takes the 0.5 v pass's output as
+// its input, so this order picks which 0.5 v point represents each 1.5 v voxel, and the 0.5 v
+// points enter the map in it. KISS-ICP 1.2.3 emits its tsl::robin_map's iteration order, in effect
+// a random representative; input order picks the earliest-scanned point every time and cost 12-18 %
+// in KITTI translation error on a simulated highway, a scrambled order about nothing (bench/
+// RESULTS.md, 'KISS-ICP 1.2.3 equivalence'). The registered points are re-sorted along a Z-order
+// curve afterwards anyway (spatial_order.hpp).
 //
-// Packing: a voxel's key is its cell coordinates minus the smallest in the cloud, with just as many
-// bits per axis as the cloud's extent needs (at most 21, so at most 63 in all). That is exact for
-// every cell within 2^20 cells of the origin (2^20 x 0.25 m = 262 km). A point beyond that (or a
-// cell index past int's range, where toVoxel would overflow) is not packed but kept on an exact
-// path: its cell as three doubles, compared exactly, so it is never merged with another voxel.
-// A non-finite coordinate throws std::invalid_argument (the pipeline drops those in preprocess).
+// Packing: the cell coordinates minus the smallest in the cloud, with just as many bits per axis
+// as the cloud's extent needs (at most 21, so at most 63 in all). That is exact for every cell
+// within 2^20 cells of the origin (2^20 x 0.25 m = 262 km). A point beyond that (where toVoxel's
+// int would also overflow) is not packed but kept on an exact path: its cell as three doubles,
+// compared exactly, so it is never merged with another voxel; those points come last. A non-finite
+// coordinate throws std::invalid_argument (the pipeline drops those in preprocess).
 #pragma once
 
 #include <algorithm>
@@ -44,20 +48,29 @@ struct FirstPointScratch {
     };
     struct Keyed {
         std::uint64_t key;
-        std::uint32_t pos;  ///< position in `kept` (candidates in input order)
+        std::uint32_t rank;
     };
     struct FarCell {
         std::array<double, 3> cell;
-        std::uint32_t pos;
+        std::uint32_t rank;
     };
     std::vector<Candidate> candidates;  ///< block b's start at b * kBlock, block_sizes[b] of them
     std::vector<std::uint32_t> block_sizes;
     std::vector<std::array<int, 6>> block_bounds;  ///< per block: min x, y, z, max x, y, z
-    std::vector<std::uint32_t> ranks;              ///< every candidate's rank, in input order
     std::vector<Keyed> keyed, sort_buffer;
     std::vector<FarCell> far;
-    std::vector<char> keep;  ///< per position in `ranks`
 };
+
+/// A bijection of the `bits`-bit integers (bits <= 63) that scatters neighbouring keys: odd
+/// multipliers and right xor-shifts, each invertible modulo 2^bits.
+inline std::uint64_t scrambleKey(std::uint64_t key, int bits) {
+    const std::uint64_t mask = (std::uint64_t{1} << bits) - 1;
+    const int shift = (bits + 1) / 2;
+    key = (key * 0x9E3779B97F4A7C15ull) & mask;
+    key ^= key >> shift;
+    key = (key * 0xBF58476D1CE4E5B9ull) & mask;
+    return key ^ (key >> shift);
+}
 
 /// Stable LSD radix sort of `list` by the low `bits` bits of its keys, 11 bits per pass.
 inline void radixSortByKey(std::vector<FirstPointScratch::Keyed> &list,
@@ -78,7 +91,7 @@ inline void radixSortByKey(std::vector<FirstPointScratch::Keyed> &list,
 }
 
 /// Appends to `out` the first point of every voxel of edge `voxel_size` among in[indices[k]],
-/// k = 0..count-1 (or among all of `in` when `indices` is null), in input order.
+/// k = 0..count-1 (or among all of `in` when `indices` is null), in scrambled-key order.
 inline void firstPointPerVoxel(const LabelledCloud &in,
                                const std::uint32_t *indices,
                                std::size_t count,
@@ -113,10 +126,10 @@ inline void firstPointPerVoxel(const LabelledCloud &in,
         FirstPointScratch::Candidate *kept = scratch.candidates.data() + first;
         std::array<int, 6> bounds{kMax, kMax, kMax, kMin, kMin, kMin};
         std::uint32_t n = 0;
-        Voxel previous;
+        Voxel previous = Voxel::Zero();
         bool previous_near = first > 0 && cellOf(first - 1, previous);
         for (std::size_t k = first; k < end; ++k) {
-            Voxel voxel;
+            Voxel voxel = Voxel::Zero();  // stays 0 for a far point
             const bool near = cellOf(k, voxel);
             if (near && previous_near && voxel == previous) continue;
             previous = voxel;
@@ -144,21 +157,19 @@ inline void firstPointPerVoxel(const LabelledCloud &in,
         const auto span = static_cast<std::uint32_t>(std::int64_t{bounds[a + 3]} - bounds[a]);
         while (bounds[a] <= bounds[a + 3] && (span >> width[a]) != 0) ++width[a];
     }
-    scratch.ranks.clear();
+    const int bits = width[0] + width[1] + width[2];
     scratch.keyed.clear();
     scratch.far.clear();
     for (std::size_t b = 0; b < blocks; ++b) {
         const FirstPointScratch::Candidate *c = scratch.candidates.data() + b * kBlock;
         for (std::uint32_t i = 0; i < scratch.block_sizes[b]; ++i) {
-            const auto pos = static_cast<std::uint32_t>(scratch.ranks.size());
-            scratch.ranks.push_back(c[i].rank);
             if (c[i].far) {
                 const Eigen::Vector3d q = in.points[point(c[i].rank)] / voxel_size;
                 if (!q.allFinite()) {
                     throw std::invalid_argument("firstPointPerVoxel: a non-finite point");
                 }
                 scratch.far.push_back(
-                    {{std::floor(q.x()), std::floor(q.y()), std::floor(q.z())}, pos});
+                    {{std::floor(q.x()), std::floor(q.y()), std::floor(q.z())}, c[i].rank});
                 continue;
             }
             std::uint64_t key = 0;
@@ -166,30 +177,24 @@ inline void firstPointPerVoxel(const LabelledCloud &in,
                 key = key << width[a] |
                       static_cast<std::uint64_t>(std::int64_t{c[i].voxel[a]} - bounds[a]);
             }
-            scratch.keyed.push_back({key, pos});
+            scratch.keyed.push_back({scrambleKey(key, bits), c[i].rank});
         }
     }
-    // 3. Sorted by (key, position), a voxel's candidates are adjacent and its first point leads.
-    radixSortByKey(scratch.keyed, scratch.sort_buffer, width[0] + width[1] + width[2]);
+    // 3. Sorted by (key, rank), a voxel's candidates are adjacent and its first point leads.
+    radixSortByKey(scratch.keyed, scratch.sort_buffer, bits);
     std::sort(scratch.far.begin(), scratch.far.end(), [](const auto &a, const auto &b) {
-        return a.cell != b.cell ? a.cell < b.cell : a.pos < b.pos;
+        return a.cell != b.cell ? a.cell < b.cell : a.rank < b.rank;
     });
-    scratch.keep.assign(scratch.ranks.size(), 0);
+    // 4. The leaders, in key order, then the far ones.
+    const auto emit = [&](std::uint32_t rank) {
+        const std::size_t i = point(rank);
+        out.push_back(in.points[i], in.labels[i]);
+    };
     for (std::size_t i = 0; i < scratch.keyed.size(); ++i) {
-        if (i == 0 || scratch.keyed[i].key != scratch.keyed[i - 1].key) {
-            scratch.keep[scratch.keyed[i].pos] = 1;
-        }
+        if (i == 0 || scratch.keyed[i].key != scratch.keyed[i - 1].key) emit(scratch.keyed[i].rank);
     }
     for (std::size_t i = 0; i < scratch.far.size(); ++i) {
-        if (i == 0 || scratch.far[i].cell != scratch.far[i - 1].cell) {
-            scratch.keep[scratch.far[i].pos] = 1;
-        }
-    }
-    // 4. The kept points in input order.
-    for (std::size_t pos = 0; pos < scratch.ranks.size(); ++pos) {
-        if (!scratch.keep[pos]) continue;
-        const std::size_t i = point(scratch.ranks[pos]);
-        out.push_back(in.points[i], in.labels[i]);
+        if (i == 0 || scratch.far[i].cell != scratch.far[i - 1].cell) emit(scratch.far[i].rank);
     }
 }
 

@@ -1,8 +1,8 @@
 // A cache-friendly order for the registered points: sorted along a Z-order (Morton) curve of their
 // voxels, so that consecutive nearest-neighbour queries touch the same map voxels. The downsampled
-// source otherwise comes in input order (detail/first_point_per_voxel.hpp), ring after ring: each
-// ring crosses the whole scene, so a voxel's queries are far apart and miss the cache (the
-// voxel's bucket and its points). Only the order of the points changes.
+// source otherwise comes in the downsampling's scrambled voxel order (detail/
+// first_point_per_voxel.hpp), which is spatially random: every query then misses the cache twice
+// (the voxel's bucket and its points). Only the order of the points changes.
 #pragma once
 
 #include <algorithm>

@@ -5,8 +5,9 @@
 // uniform_voxel_downsample.hpp.
 //
 // Within a group the rule is UniformVoxelDownsample's (detail::firstPointPerVoxel): the first point
-// in input order of each voxel of edge scale * S_g is kept, and the group's points are emitted in
-// input order. Groups are emitted in group order (0, 1, ...), so the output is deterministic.
+// in input order of each voxel of edge scale * S_g is kept, in that function's order (a fixed
+// scramble of the voxel keys). Groups are emitted in group order (0, 1, ...), so the output is
+// deterministic.
 // With a single group and S_0 = v this is exactly UniformVoxelDownsample. It runs on one thread:
 // the groups are very unequal (road and unlabeled dominate).
 #pragma once

@@ -25,8 +25,9 @@ class UniformVoxelDownsample {
     UniformVoxelDownsample() = default;
     explicit UniformVoxelDownsample(const Setting &) {}
 
-    /// Replaces `out` with the first point of every voxel of edge scale * voxel_size, in input
-    /// order (detail/first_point_per_voxel.hpp; the same for any thread count).
+    /// Replaces `out` with the first point (in input order) of every voxel of edge
+    /// scale * voxel_size, in detail/first_point_per_voxel.hpp's order (the same for any thread
+    /// count).
     template <class Labels>
     void apply(const LabelledCloud &in,
                double scale,
