@@ -205,6 +205,7 @@ class PyPipeline {
             if (!layout_) {
                 if (layout != Layout::kFloat32x4) {
                     pipeline_ = makePipeline(layout, config_, settings_);
+                    if (motion_prior_) pipeline_->setMotionPrior(*motion_prior_);
                 }
                 layout_ = layout;
             } else if (*layout_ != layout) {
@@ -240,7 +241,26 @@ class PyPipeline {
         std::lock_guard<std::mutex> lock(mutex_);
         pipeline_ = std::move(fresh);
         layout_.reset();
+        motion_prior_.reset();
         poses_.clear();
+    }
+
+    /// SageICP::setMotionPrior; `delta` must be a rigid 4x4 transform.
+    void setMotionPrior(const Eigen::Matrix4d &delta) {
+        const Eigen::Matrix3d R = delta.topLeftCorner<3, 3>();
+        const bool rigid = delta.allFinite() &&
+                           delta.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1)) &&
+                           (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() < 1e-6 &&
+                           R.determinant() > 0.0;
+        if (!rigid) {
+            throw py::value_error(
+                "set_motion_prior: delta must be a rigid 4x4 transform (rotation and translation, "
+                "last row 0 0 0 1)");
+        }
+        std::lock_guard<std::mutex> lock(mutex_);
+        pipeline_->setMotionPrior(transformOf(delta));
+        // Before the first frame the pipeline may still be replaced for another point layout.
+        if (!layout_) motion_prior_ = transformOf(delta);
     }
 
     py::array_t<double> poses() const {
@@ -355,6 +375,7 @@ class PyPipeline {
     Settings settings_;
     std::unique_ptr<ErasedPipeline> pipeline_;
     std::optional<Layout> layout_;
+    std::optional<Eigen::Isometry3d> motion_prior_;  ///< set before the first frame
     Trajectory poses_;
     mutable std::mutex mutex_;
 };
@@ -502,7 +523,14 @@ sage_icp.SettingError (a ValueError) naming the key.)doc")
 ignored), labels (N,) SemanticKITTI uint32 words, times (N,) per-point times. Returns a FrameResult.)doc")
         .def("local_map", &PyPipeline::localMap,
              "(points (M, 3) float64, labels (M,) uint16 class ids) of the local map")
-        .def("reset", &PyPipeline::reset, "Empties the map and the trajectory (same settings).")
+        .def("reset", &PyPipeline::reset,
+             "Empties the map and the trajectory (same settings, no motion prior).")
+        .def("set_motion_prior", &PyPipeline::setMotionPrior, py::arg("delta"),
+             R"doc(Replaces the constant-velocity model's motion for the next frame (its prediction
+and its deskewing) with `delta`, the (4, 4) rigid motion from the last registered frame to the next
+one, e.g. from wheel odometry or the vehicle's speed (SageICP::setMotionPrior). Before the first
+frame it is the motion assumed for the first two; the first scan still defines the origin.
+Raises ValueError for a matrix that is not a rigid transform.)doc")
         .def_property_readonly("poses", &PyPipeline::poses, "(F, 4, 4) poses of every frame so far")
         .def_property_readonly("last_pose", &PyPipeline::lastPose)
         .def_property_readonly("config", &PyPipeline::config)

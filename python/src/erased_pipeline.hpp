@@ -62,6 +62,7 @@ class ErasedPipeline {
                                       const double *times) = 0;
     virtual LabelledCloud localMap() const = 0;
     virtual Settings settings() const = 0;
+    virtual void setMotionPrior(const Eigen::Isometry3d &delta) = 0;
 };
 
 template <class Point, class Pipeline>
@@ -75,6 +76,9 @@ class ErasedPipelineImpl final : public ErasedPipeline {
         return pipeline_.registerFrame(static_cast<const Point *>(points), n, labels, times);
     }
     LabelledCloud localMap() const override { return pipeline_.map().points(); }
+    void setMotionPrior(const Eigen::Isometry3d &delta) override {
+        pipeline_.setMotionPrior(delta);
+    }
     Settings settings() const override {
         Settings out;
         for (const SettingInfo &info : settingKeys()) {

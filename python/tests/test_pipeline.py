@@ -185,6 +185,42 @@ def test_reset_starts_over_with_the_same_settings():
     np.testing.assert_array_equal(p.poses, first)
 
 
+def motion(dx, yaw):
+    c, s = np.cos(yaw), np.sin(yaw)
+    T = np.eye(4)
+    T[:2, :2] = [[c, -s], [s, c]]
+    T[0, 3] = dx
+    return T
+
+
+def test_set_motion_prior_is_the_next_prediction():
+    """As SageICP::setMotionPrior: an empty scan's pose is the prediction, so it shows the prior."""
+    delta = motion(0.7, 0.01)
+    p = sage_icp.Pipeline("kiss")
+    p.register_frame(synthetic_scan().astype(np.float32))
+    p.set_motion_prior(delta)
+    r = p.register_frame(np.empty((0, 3), dtype=np.float32))
+    assert r.status == "no_valid_points"
+    np.testing.assert_allclose(r.pose, delta, atol=1e-12)
+    # Before the first frame (which picks another layout here): the first scan stays the origin
+    # and the prior is the motion assumed up to the second.
+    p = sage_icp.Pipeline("kiss")
+    p.set_motion_prior(delta)
+    np.testing.assert_array_equal(p.register_frame(synthetic_scan()).pose, np.eye(4))
+    np.testing.assert_allclose(p.register_frame(np.empty((0, 3))).pose, delta, atol=1e-12)
+    # reset() forgets it: the model starts at rest again.
+    p.reset()
+    p.register_frame(synthetic_scan())
+    np.testing.assert_array_equal(p.register_frame(np.empty((0, 3))).pose, np.eye(4))
+    not_rigid = np.eye(4)
+    not_rigid[0, 0] = 2.0
+    for bad in (not_rigid, np.full((4, 4), np.nan), motion(0.7, 0.01) @ np.diag([1, 1, -1, 1])):
+        with pytest.raises(ValueError, match="set_motion_prior: delta must be a rigid"):
+            p.set_motion_prior(bad)
+    with pytest.raises(TypeError):
+        p.set_motion_prior(np.eye(3))
+
+
 @pytest.mark.parametrize(
     "points, error, message",
     [
