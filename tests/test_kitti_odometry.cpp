@@ -35,19 +35,26 @@ TEST_CASE("kiss on real KITTI 00 frames follows the ground truth and KISS-ICP 1.
     const auto gt = io::toLidarFrame(
         std::vector<Eigen::Isometry3d>(seq.poses().begin(), seq.poses().begin() + 11), seq.Tr());
 
-    // Steps of KISS-ICP 1.2.3 itself on these frames (its Python pipeline, KITTI correction on).
-    // Within 3 cm (issue 16's tolerance), not 1 cm: the downsampling emits its points in its own
-    // order, not in KISS-ICP's hash-table order, which changes which points the 1.5 v pass keeps
-    // (bench/run_kiss_equivalence.py measures the poses against KISS-ICP itself).
-    const double kiss_steps[] = {0.701, 0.727, 0.705, 0.738, 0.743,
-                                 0.763, 0.772, 0.805, 0.813, 0.805};
-    for (std::size_t i = 1; i < poses.size(); ++i) {
+    // Positions of KISS-ICP 1.2.3 itself on these frames (its C++ pipeline through
+    // ../shared/anchors/kiss-icp-1.2.3's driver, equal to its Python pipeline's to 1e-14 m; KITTI
+    // correction on), rounded to 0.1 mm. Within 3 cm (issue 16's tolerance), not bit-equal: the
+    // downsampling emits its points in its own order, not in KISS-ICP's hash-table order, which
+    // changes which points the 1.5 v pass keeps (bench/run_kiss_equivalence.py, RESULTS.md).
+    const double kiss_positions[][3] = {
+        {0.0000, 0.0000, 0.0000}, {0.7007, 0.0070, 0.0176}, {1.4276, 0.0137, 0.0201},
+        {2.1321, 0.0198, 0.0131}, {2.8703, 0.0368, 0.0119}, {3.6124, 0.0610, 0.0201},
+        {4.3754, 0.0715, 0.0292}, {5.1463, 0.1186, 0.0399}, {5.9507, 0.1476, 0.0371},
+        {6.7624, 0.1982, 0.0542}, {7.5667, 0.2207, 0.0467}};
+    for (std::size_t i = 0; i < poses.size(); ++i) {
+        const Eigen::Vector3d kiss(kiss_positions[i][0], kiss_positions[i][1],
+                                   kiss_positions[i][2]);
+        INFO("frame " << i << " at " << poses[i].translation().transpose());
+        CHECK((poses[i].translation() - kiss).norm() < 0.03);
+        if (i == 0) continue;
         const Eigen::Isometry3d step = poses[i - 1].inverse() * poses[i];
         const Eigen::Isometry3d gt_step = gt[i - 1].inverse() * gt[i];
-        INFO("frame " << i << " step " << step.translation().norm());
         // The ground truth advances a constant 0.86 m here while the car accelerates (data README).
         CHECK((step.translation() - gt_step.translation()).norm() < 0.2);
-        CHECK(step.translation().norm() == Approx(kiss_steps[i - 1]).margin(0.03));
     }
     CHECK((poses.back().translation() - gt.back().translation()).norm() < 1.5);
 }
