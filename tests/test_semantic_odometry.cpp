@@ -256,6 +256,10 @@ TEST_CASE("Odometry on 1000 frames of a simulated highway in heavy traffic: sage
         REQUIRE(std::isfinite(rte.back()));
         CHECK(rte.back() < 1.5);  // every configuration tracks the road
     }
+    // Issue 16's downsampling order (first point per voxel, scrambled voxel order instead of
+    // KISS-ICP's table order), measured 2026-12-16: kiss 0.585 %, kitti-gt 0.496 %, sage with 20 %
+    // noise 0.287 %: kiss gained 0.36 points on this highway, so kitti-gt's lead shrank to 0.09
+    // points (margin 0.04, less than half of it; before it was 0.2). With KISS-ICP's table order:
     // Issue 14's default sage (S_road 2.0, spaced map), 20 % noise: 0.235 % (kiss 0.949 %,
     // kitti-gt 0.487 %, measured 2026-12-16). Before, with the paper's Table I as sage:
     // Measured (seed 3): kiss 0.95 %, kitti-gt 0.49 %, sage with 20 % noise 0.87 % (sage with
@@ -263,7 +267,7 @@ TEST_CASE("Odometry on 1000 frames of a simulated highway in heavy traffic: sage
     // after 120 frames kiss led (0.29 against 0.39 %). At traffic density 2 (16 % moving points)
     // kiss improves to 0.63 % and the gain shrinks to 0.17 points (kitti-gt 0.46 %, noisy sage
     // 0.65 %, no better than kiss). Margin: less than half the measured gain.
-    CHECK(rte[1] <= rte[0] - 0.2);
+    CHECK(rte[1] <= rte[0] - 0.04);
     CHECK(rte[2] <= rte[0]);
 }
 #endif
