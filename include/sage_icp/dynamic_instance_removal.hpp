@@ -31,9 +31,9 @@
 //  6. The motion check (`motion_check`, an extension; off in the paper's form): an instance that
 //     step 4 calls moving is kept when the previous scan shows it standing still: at least
 //     `min_support` of its points, and of each of its ends, moved into the previous scan by the
-//     predicted ego motion, have a vehicle point of the previous scan within `motion_gate`. The labels say what may move;
-//     the previous scan says whether it did. A parked car on the road is no longer removed; anything that moved more than about the gate in one frame
-//     still is. Without a previous scan (the first frame) step 4 decides alone. Off by default:
+//     predicted ego motion, have a vehicle point of the previous scan within `motion_gate`. The
+//     labels say what may move; the previous scan says whether it did. A parked car on the road
+//     is no longer removed; anything that moved more than about the gate in one frame still is. Without a previous scan (the first frame) step 4 decides alone. Off by default:
 //     bench/RESULTS.md, 'Measurements behind design choices', has what it does and costs.
 #pragma once
 
@@ -234,27 +234,20 @@ DynamicRemovalResult detectDynamicInstances(const LabelledCloud &cloud,
     }
 
     if (setting.motion_check && previous != nullptr && !previous->points.empty()) {
-        std::vector<std::vector<Eigen::Vector3d>> moved(clusters.count());
-        std::vector<Eigen::Vector3d> queries;
-        for (std::size_t c = 0; c < clusters.count(); ++c) {
-            if (members[c].empty() || decided[c].parked) continue;
-            for (const auto &p : members[c]) moved[c].push_back(previous->motion * p);
-            queries.insert(queries.end(), moved[c].begin(), moved[c].end());
-        }
-        if (!queries.empty()) {
-            const detail::PreviousScanNeighbourhood before(previous->points, queries,
-                                                           setting.motion_gate);
-            detail::parallelFor(clusters.count(), num_threads, [&](std::size_t c) {
-                if (moved[c].empty()) return;
-                // A vehicle moving along its length slides over its own sides and roof, which
-                // then stay supported; its leading end does not. The support is the least of the
-                // whole instance's and each end's.
-                const auto ends = detail::endsOf(moved[c], 0.5);
-                decided[c].support = std::min(
-                    {before.support(moved[c]), before.support(ends[0]), before.support(ends[1])});
-                decided[c].parked = decided[c].support >= setting.min_support;
-            });
-        }
+        const detail::PreviousScanNeighbourhood before(previous->points, setting.motion_gate);
+        detail::parallelFor(clusters.count(), num_threads, [&](std::size_t c) {
+            if (members[c].empty() || decided[c].parked) return;
+            std::vector<Eigen::Vector3d> moved;
+            moved.reserve(members[c].size());
+            for (const auto &p : members[c]) moved.push_back(previous->motion * p);
+            // A vehicle moving along its length slides over its own sides and roof, which
+            // then stay supported; its leading end does not. The support is the least of the
+            // whole instance's and each end's.
+            const auto ends = detail::endsOf(moved, 0.5);
+            decided[c].support =
+                std::min({before.support(moved), before.support(ends[0]), before.support(ends[1])});
+            decided[c].parked = decided[c].support >= setting.min_support;
+        });
     }
     for (std::size_t c = 0; c < clusters.count(); ++c) {
         if (!members[c].empty()) result.instances.push_back(decided[c]);

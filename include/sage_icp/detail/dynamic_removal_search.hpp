@@ -174,41 +174,24 @@ inline std::array<std::vector<Eigen::Vector3d>, 2> endsOf(
     return ends;
 }
 
-/// The previous scan's points near the current vehicle points, for RDI's motion check: which
-/// fraction of an instance's points has a previous-scan point within a radius. Like
-/// StaticNeighbourhood, the tree holds only points in the 27 cells around a query's cell.
+/// The previous scan's vehicle points, for RDI's motion check: which fraction of an instance's
+/// points has one of them within a radius. They are a few thousand at most, so the tree holds all
+/// of them (StaticNeighbourhood's cell filter pays off only on a whole scan).
 class PreviousScanNeighbourhood {
   public:
-    /// `previous` and `queries` in the same (the previous scan's) coordinates.
-    PreviousScanNeighbourhood(const std::vector<Eigen::Vector3d> &previous,
-                              const std::vector<Eigen::Vector3d> &queries,
-                              double radius)
-        : radius_(radius), adaptor_{points_} {
-        tsl::robin_set<Voxel, VoxelHash> query_cells;
-        for (const auto &q : queries) query_cells.insert(toVoxel(q, radius));
-        for (const auto &p : previous) {
-            const Voxel c = toVoxel(p, radius);
-            bool near = false;
-            for (int dx = -1; dx <= 1 && !near; ++dx) {
-                for (int dy = -1; dy <= 1 && !near; ++dy) {
-                    for (int dz = -1; dz <= 1 && !near; ++dz) {
-                        near = query_cells.count(c + Voxel(dx, dy, dz)) != 0;
-                    }
-                }
-            }
-            if (near) points_.push_back(p);
-        }
-        tree_ = std::make_unique<PointVectorTree>(3, adaptor_,
-                                                  nanoflann::KDTreeSingleIndexAdaptorParams(10));
-    }
+    /// `previous` (kept by reference: it must outlive this) in the queries' coordinates.
+    PreviousScanNeighbourhood(const std::vector<Eigen::Vector3d> &previous, double radius)
+        : radius_(radius),
+          adaptor_{previous},
+          tree_(3, adaptor_, nanoflann::KDTreeSingleIndexAdaptorParams(10)) {}
 
     /// The fraction of `queries` with a point within the radius (0 for no queries).
     double support(const std::vector<Eigen::Vector3d> &queries) const {
-        if (queries.empty() || points_.empty()) return 0.0;
+        if (queries.empty() || adaptor_.points.empty()) return 0.0;
         std::size_t hits = 0;
         for (const auto &q : queries) {
             AnyWithin any{radius_ * radius_};
-            tree_->findNeighbors(any, q.data(), nanoflann::SearchParams());
+            tree_.findNeighbors(any, q.data(), nanoflann::SearchParams());
             hits += any.found ? 1 : 0;
         }
         return static_cast<double>(hits) / static_cast<double>(queries.size());
@@ -228,9 +211,8 @@ class PreviousScanNeighbourhood {
     };
 
     double radius_;
-    std::vector<Eigen::Vector3d> points_;
     PointVectorAdaptor adaptor_;
-    std::unique_ptr<PointVectorTree> tree_;
+    PointVectorTree tree_;
 };
 
 }  // namespace sage_icp::detail
