@@ -1,17 +1,17 @@
 #!/usr/bin/env bash
 # Fuzzing job: builds the libFuzzer harnesses of tests/fuzz with clang (ASan + UBSan + LeakSanitizer),
 # generates their seed corpora from the shared data at run time (nothing is copied into the repo;
-# the ONNX segmenter's config reader is seeded from examples/onnx_segmenter/model/config.txt, the
+# the ONNX segmenter's config reader is seeded from examples/onnx_segmenter/model/config.yaml, the
 # .pcd / .ply readers from tests/data/open3d),
 # runs each harness for a bounded time and fails on any crash, leak, UB report, uncaught exception,
 # violated property ("FINDING: ...") or timeout. Prints the executions per harness.
 #
-#   .ci/fuzz.sh                     # every harness, 24 s each
+#   .ci/fuzz.sh                     # every harness, 22 s each
 #   FUZZ_SECONDS=300 .ci/fuzz.sh fuzz_kitti_poses fuzz_kiss_icp
 #
 # Environment:
-#   FUZZ_SECONDS       run time per harness [s] (default 24: 11 harnesses in the 4.5 min that 9 x 30 s
-#                      took before the .pcd / .ply readers came)
+#   FUZZ_SECONDS       run time per harness [s] (default 22: 12 harnesses in the 4.5 min that 9 x 30 s
+#                      took before the .pcd / .ply and configuration-file readers came)
 #   FUZZ_BUILD_DIR     build directory (default build-fuzz); corpora grow in $FUZZ_BUILD_DIR/corpus,
 #                      crash inputs land in $FUZZ_BUILD_DIR/artifacts, logs in $FUZZ_BUILD_DIR/logs
 #   SAGE_ICP_DATA_DIR  the shared data (default ../shared/data beside the project); when absent the
@@ -20,24 +20,25 @@
 #   FUZZ_TMPDIR        where the harnesses write their scratch files (default /dev/shm, else TMPDIR)
 # Installs what it needs (clang, libclang-rt-14-dev for libFuzzer and the sanitizer runtimes, the
 # library's dependencies) with apt-get when missing. Measured on the shared 2-core box (load ~3):
-# 7 min from an empty build dir, of which 4.5 min fuzzing (9 harnesses x 30 s; now 11 x 24 s).
+# 7 min from an empty build dir, of which 4.5 min fuzzing (9 harnesses x 30 s; now 12 x 22 s).
 # Reproduce a crash:   $FUZZ_BUILD_DIR/<harness> $FUZZ_BUILD_DIR/artifacts/<harness>-crash-<sha>
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 BUILD="${FUZZ_BUILD_DIR:-$ROOT/build-fuzz}"
-SECONDS_EACH="${FUZZ_SECONDS:-24}"
+SECONDS_EACH="${FUZZ_SECONDS:-22}"
 DATA="${SAGE_ICP_DATA_DIR:-$ROOT/../shared/data}"
 HARNESSES=("$@")
 if [ ${#HARNESSES[@]} -eq 0 ]; then
     HARNESSES=(fuzz_kitti_scan fuzz_kitti_labels fuzz_kitti_poses fuzz_kitti_calib
                fuzz_kitti_times fuzz_kitti_sequence fuzz_pcd fuzz_ply fuzz_kiss_icp
-               fuzz_sage_icp fuzz_segmenter_config)
+               fuzz_sage_icp fuzz_segmenter_config fuzz_config_file)
 fi
 
 # ---- packages: clang with its sanitizer + libFuzzer runtimes (Debian: libclang-rt-14-dev, not
 # pulled in by clang with --no-install-recommends) and the library's dependencies ----
 source "$ROOT/.ci/need_packages.sh"
-need_packages cmake make clang libclang-rt-14-dev libeigen3-dev libnanoflann-dev robin-map-dev
+need_packages cmake make clang libclang-rt-14-dev libeigen3-dev libnanoflann-dev robin-map-dev \
+    libyaml-cpp-dev
 
 cmake -S "$ROOT/tests/fuzz" -B "$BUILD" -DCMAKE_CXX_COMPILER="${FUZZ_CXX:-clang++}" > /dev/null
 cmake --build "$BUILD" -j2 --target "${HARNESSES[@]}"
@@ -93,9 +94,15 @@ for f in "$ROOT"/tests/data/open3d/*.ply; do seed fuzz_ply "$(basename "$f")" < 
 
 # The segmenter config reader: the committed config (in the repo, no data needed) and a minimal
 # one without the optional keys.
-cat "$ROOT/examples/onnx_segmenter/model/config.txt" | seed fuzz_segmenter_config config.txt
-printf 'model m.onnx\nheight 64\nwidth 512\nfov_up_deg 3\nfov_down_deg -25\nmean 0 0 0 0 0\nstd 1 1 1 1 1\nlearning_map_inv 10 40\n' |
-    seed fuzz_segmenter_config minimal.txt
+cat "$ROOT/examples/onnx_segmenter/model/config.yaml" | seed fuzz_segmenter_config config.yaml
+printf 'model: m.onnx\nheight: 64\nwidth: 512\nfov_up_deg: 3\nfov_down_deg: -25\nmean: [0, 0, 0, 0, 0]\nstd: [1, 1, 1, 1, 1]\nlearning_map_inv: [10, 40]\n' |
+    seed fuzz_segmenter_config minimal.yaml
+
+# sage_icp_kitti's --config-file reader: a KISS-ICP-style file and one with every kind of value.
+printf 'data:\n  deskew: True\n  max_range: 100.0\n  min_range: 5.0\nmapping:\n  voxel_size: 1.0\n  max_points_per_voxel: 20\nadaptive_threshold:\n  initial_threshold: 2.0\n  min_motion_th: 0.1\nregistration:\n  max_num_iterations: 500\n  convergence_criterion: 0.0001\n  max_num_threads: 0\n' |
+    seed fuzz_config_file kiss_icp.yaml
+printf 'configuration: sage\ndata.max_range: 80\ndownsampling:\n  voxel_size: {road: 2.0, plant: 0.9}\nadaptive_map:\n  n1: 12\n  semantic_spacing: false\ndynamic_removal:\n  theta0: 0.25\n' |
+    seed fuzz_config_file sage.yaml
 
 # ---- run ----
 # The reader harnesses write every input to a scratch file (fuzz_support.hpp: under TMPDIR). On a

@@ -8,16 +8,17 @@
 #
 # asan: GCC (CXX_ASAN, default g++), -fsanitize=address,undefined,float-cast-overflow (GCC leaves
 #       the out-of-range float -> int conversion out of "undefined") -fno-omit-frame-pointer
-#       -fno-sanitize-recover=all, -O1 -g with assertions on (Eigen's
-#       included), in build-asan.
-#       Runs every ctest test except the packaging ones, which build consumer projects and test
-#       the install, not the code, and the long runs (-LE "packaging|long": odometry over hundreds
-#       of frames, statistics over many simulated scans), whose code the shorter tests cover.
+#       -fno-sanitize-recover=all, -O1 -g1 (line tables: enough for the reports' stack traces,
+#       and quicker to build than -g) with assertions on (Eigen's included), in build-asan.
+#       Runs every ctest test except (-LE "packaging|long|compile") the packaging ones, which build
+#       consumer projects and test the install, not the code; the long runs (odometry over
+#       hundreds of frames, statistics over many simulated scans), whose code the shorter tests
+#       cover; and the compile-failure checks of concepts.hpp, which test diagnostics.
 #       LeakSanitizer is on (ASan's default on Linux).
 # tsan: clang++ (CXX_TSAN) with LLVM's libomp (-fopenmp=libomp) and its Archer tool
 #       (libarcher.so, loaded through OMP_TOOL_LIBRARIES), which tells TSan about OpenMP's
 #       barriers and reductions; GCC's libgomp is not instrumented and gives false positives.
-#       -fsanitize=thread -O1 -g in build-tsan. Runs the test cases that exercise the parallel
+#       -fsanitize=thread -O1 -g1 in build-tsan. Runs the test cases that exercise the parallel
 #       paths (TSAN_TESTS, Catch tags and the simulator's thread-count test) with OMP_NUM_THREADS
 #       unset: num_threads = 0 means all cores, the determinism tests also use 2 and 4 threads.
 # Warnings are not errors here (SAGE_ICP_WERROR=OFF): GCC 12's -Wmaybe-uninitialized gives false
@@ -43,7 +44,7 @@ TSAN_TESTS="${TSAN_TESTS:-[determinism],[registration],[rdi],[downsample],[pipel
 # interpreter (the sanitizer runtime must come first), and their C++ is the tested pipeline's.
 COMMON=(-DSAGE_ICP_WERROR=OFF -DSAGE_ICP_BUILD_BENCHMARKS=OFF -DSAGE_ICP_BUILD_PYTHON=OFF
         -DCMAKE_BUILD_TYPE=RelWithDebInfo
-        -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g")
+        -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1")
 SAN_ASAN="-fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer -fno-sanitize-recover=all"
 SAN_TSAN="-fsanitize=thread -fno-omit-frame-pointer"
 
@@ -52,7 +53,7 @@ source "$ROOT/.ci/need_packages.sh"
 # libclang-rt-14-dev, not pulled in by clang with --no-install-recommends) and LLVM's OpenMP
 # runtime with Archer (libomp-dev -> libomp-14-dev).
 need_packages build-essential cmake libeigen3-dev libnanoflann-dev robin-map-dev catch2 \
-    libomp-dev libopencv-dev libcli11-dev nlohmann-json3-dev clang libclang-rt-14-dev
+    libomp-dev libopencv-dev libcli11-dev nlohmann-json3-dev libyaml-cpp-dev clang libclang-rt-14-dev
 
 run_asan() {
     local t0=$SECONDS
@@ -61,7 +62,7 @@ run_asan() {
     cmake --build "$BUILD_ASAN" -j"$JOBS"
     ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=1:strict_init_order=1:check_initialization_order=1" \
     UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
-        ctest --test-dir "$BUILD_ASAN" -LE "packaging|long" -j"$JOBS" --output-on-failure
+        ctest --test-dir "$BUILD_ASAN" -LE "packaging|long|compile" -j"$JOBS" --output-on-failure
     ASAN_MINUTES=$(( (SECONDS - t0 + 59) / 60 ))
 }
 

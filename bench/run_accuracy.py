@@ -138,11 +138,15 @@ def first_step(seq):
     return math.dist((a[3], a[7], a[11]), (b[3], b[7], b[11]))
 
 
+VARIANTS = {}  # --variant NAME=CONFIG:FILE.yaml: NAME runs CONFIG with --config-file FILE.yaml
+
+
 def odometry(build, seq, out_dir, config, labels, extra=(), suffix=""):
     # Results go to out_dir: never into the shared (read-only) data.
+    base, config_file = VARIANTS.get(config, (config, None))
     cmd = [str(build / "examples" / "sage_icp_kitti"), str(seq), "--output",
-           str(out_dir / f"result_{config}_{labels}{suffix}.txt"), "--config", config, "--labels", labels,
-           "--threads", "1", *extra]
+           str(out_dir / f"result_{config}_{labels}{suffix}.txt"), "--config", base, "--labels", labels,
+           "--threads", "1", *extra] + (["--config-file", config_file] if config_file else [])
     out, rss = run_measured(cmd)
     r = parse(out)
     r["rss_mb"] = rss
@@ -165,6 +169,9 @@ def main():
     ap.add_argument("--sim-args", default="",
                     help="extra simulator flags, e.g. --sim-args=--ideal (with '=': the value starts with '-'; part of the cache key)")
     ap.add_argument("--configs", default=",".join(CONFIGS), help="comma-separated configurations")
+    ap.add_argument("--variant", action="append", default=[], metavar="NAME=CONFIG:FILE",
+                    help="a configuration NAME (for --configs) that runs CONFIG with "
+                    "sage_icp_kitti --config-file FILE (YAML); repeatable")
     ap.add_argument("--noise-sweep", action="store_true",
                     help="also run sage on every noise model (default: gt, 20 %% uniform, confusion)")
     ap.add_argument("--odometer", action="store_true",
@@ -182,6 +189,14 @@ def main():
             if args.sequences is None or n in args.sequences]
     sim = args.sim or args.build / "simulator" / "sage_icp_sim"
     sim_args = args.sim_args.split()
+    for spec in args.variant:
+        name, sep, rest = spec.partition("=")
+        base, sep2, file = rest.partition(":")
+        if not (sep and sep2 and name and base and file):
+            ap.error(f"--variant {spec!r}: expected NAME=CONFIG:FILE")
+        if not Path(file).is_file():
+            ap.error(f"--variant {spec!r}: {file}: no such file")
+        VARIANTS[name] = (base, str(Path(file).resolve()))
     configs = args.configs.split(",")
     cache = args.cache / args.set / variant(sim_args) / ("quick" if args.quick else "full")
     cache.mkdir(parents=True, exist_ok=True)

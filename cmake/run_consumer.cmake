@@ -1,6 +1,7 @@
 # cmake -DSOURCE=<consumer dir> -DBUILD=<build dir> [-DPREFIX=<install prefix>] [-DPROJECT_BUILD=<dir>]
-#       [-DSAGE_ICP_SOURCE=<checkout>] -P run_consumer.cmake
-# Installs sage_icp (when PREFIX is given), then configures, builds and runs a consumer project.
+#       [-DSAGE_ICP_SOURCE=<checkout>] [-DTOOLS=<name,...>] -P run_consumer.cmake
+# Installs sage_icp (when PREFIX is given; TOOLS: executables the install must put in bin/), then
+# configures, builds and runs a consumer project.
 file(REMOVE_RECURSE ${BUILD})
 set(args -S ${SOURCE} -B ${BUILD} -DCMAKE_BUILD_TYPE=Release)
 if(PREFIX)
@@ -10,6 +11,12 @@ if(PREFIX)
   if(rc)
     message(FATAL_ERROR "install failed: ${rc}")
   endif()
+  string(REPLACE "," ";" TOOLS "${TOOLS}")
+  foreach(tool IN LISTS TOOLS)
+    if(NOT EXISTS ${PREFIX}/bin/${tool})
+      message(FATAL_ERROR "cmake --install did not install ${PREFIX}/bin/${tool}")
+    endif()
+  endforeach()
   list(APPEND args -DCMAKE_PREFIX_PATH=${PREFIX})
 endif()
 if(SAGE_ICP_SOURCE)

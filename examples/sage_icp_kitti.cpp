@@ -1,7 +1,9 @@
-// sage_icp_kitti INPUT (--output POSES.txt | --output-dir DIR) [--config NAME] [--first N]
-//                [--frames N] [--labels gt|none|DIR|onnx:MODEL_DIR] [--max-range M]
-//                [--min-range M] [--threads N] [--no-kitti-correction] [--no-deskew]
-//                [--initial-motion M] [--save-map MAP.ply]   (--help: every option, its default)
+// sage_icp_kitti INPUT (--output POSES.txt | --output-dir DIR) [--config NAME]
+//                [--config-file FILE.yaml] [--first N] [--frames N]
+//                [--labels gt|none|DIR|onnx:MODEL_DIR] [--max-range M] [--min-range M]
+//                [--threads N] [--no-kitti-correction] [--no-deskew] [--initial-motion M]
+//                [--save-map MAP.ply]                   (--help: every option, its default)
+// sage_icp_kitti --dump-config NAME                     (prints preset NAME as YAML)
 //
 // Runs the odometry pipeline over INPUT: a KITTI-layout sequence directory, its velodyne/ folder,
 // or any folder of scans in name order, all .bin (KITTI float32 x4), all .pcd (ascii / binary) or
@@ -21,8 +23,12 @@
 // pipeline starts from that motion instead of rest (SageICP::setMotionPrior).
 // --output-dir DIR (created): poses_kitti.txt and poses_tum.txt (written and flushed per frame, so
 // an interrupted run keeps its poses), frames.csv (one row per frame) and, at the end,
-// metrics.json. --save-map MAP.ply: the final local map with its labels. Every output is checked
-// writable before the first frame.
+// metrics.json, and config.yaml (the effective settings, a --config-file). --save-map MAP.ply:
+// the final local map with its labels. Every output is checked writable before the first frame.
+// --config-file FILE.yaml (tool_support/yaml_config.hpp): any setting of the composition by its
+// settings.hpp key; it may name the composition (`configuration: NAME`, which --config must then
+// agree with). Settings apply in the order preset, file, then the flags given on the command line
+// (--max-range, --min-range, --threads, --no-kitti-correction, --no-deskew).
 // Exit codes: 0 success, 1 bad data or an unwritable output, 2 usage errors.
 #include <algorithm>
 #include <chrono>
@@ -47,6 +53,7 @@
 #include "sage_icp/io/scan_folder.hpp"
 #include "sage_icp/presets.hpp"
 #include "sage_icp/segmenter.hpp"
+#include "yaml_config.hpp"
 #ifdef SAGE_ICP_HAVE_ONNX_SEGMENTER
 #include "sage_icp_onnx/onnx_segmenter.hpp"
 #endif
@@ -61,6 +68,11 @@ struct Options {
     std::string output_dir;
     std::string save_map;
     std::string config = "kiss";
+    bool config_given = false;  // --config on the command line (a file's configuration: must agree)
+    std::string config_file;
+    std::string dump_config;
+    /// The settings the flags given on the command line set, each with its flag, applied last.
+    std::vector<std::pair<std::string, std::pair<std::string, sage_icp::SettingValue>>> flags;
     std::string labels = "auto";  // gt when the scans have labels or <seq>/labels exists
     long frames = -1;
     long first = 0;
@@ -80,22 +92,36 @@ Options parse(int argc, char **argv) {
     sage_icp::tools::configure(app);
     app.add_option("INPUT", o.sequence,
                    "a KITTI sequence directory, its velodyne/ folder, or a folder of .bin, .pcd "
-                   "or .ply scans (labels and times from the files' label and t / time fields)")
-        ->required();
+                   "or .ply scans (labels and times from the files' label and t / time fields)");
     app.add_option("--output", o.output, "KITTI pose file to write at the end");
     app.add_option("--output-dir", o.output_dir,
                    "directory (created) for poses_kitti.txt, poses_tum.txt and frames.csv, "
-                   "written as the run goes, and metrics.json");
+                   "written as the run goes, metrics.json and config.yaml (the effective "
+                   "settings, readable by --config-file)");
     app.add_option("--save-map", o.save_map, "write the final local map with labels (.ply)");
-    app.add_option("--config", o.config, "configuration: " + names);
+    std::string table;  // presets.hpp's table, one configuration per line
+    for (const auto &[name, description] : sage_icp::presetDescriptions()) {
+        table +=
+            "\n  " + name + std::string(name.size() < 18 ? 18 - name.size() : 1, ' ') + description;
+    }
+    auto *config = app.add_option("--config", o.config, "configuration, one of:" + table);
+    auto *file = app.add_option(
+        "--config-file", o.config_file,
+        "YAML settings on top of the configuration's (keys as --dump-config prints them; a "
+        "top-level 'configuration: NAME' chooses it); --max-range, --min-range, --threads, "
+        "--no-kitti-correction and --no-deskew, when given, apply after the file");
+    app.add_option("--dump-config", o.dump_config,
+                   "print configuration NAME's settings as YAML (a --config-file) and exit")
+        ->excludes(config)
+        ->excludes(file);
     app.add_option("--first", o.first, "first frame to run (0-based)");
     app.add_option("--frames", o.frames, "number of frames to run (-1: all)");
     app.add_option("--labels", o.labels,
                    "gt (labels/ or the files' label field), none, DIR (DIR/<stem>.label), "
                    "onnx:MODEL_DIR (segment each scan), auto (gt when there are labels)");
-    app.add_option("--max-range", o.preset.max_range, "maximum range [m]");
-    app.add_option("--min-range", o.preset.min_range, "minimum range [m]");
-    app.add_option("--threads", o.preset.num_threads, "threads (0: all cores)");
+    auto *max_range = app.add_option("--max-range", o.preset.max_range, "maximum range [m]");
+    auto *min_range = app.add_option("--min-range", o.preset.min_range, "minimum range [m]");
+    auto *threads = app.add_option("--threads", o.preset.num_threads, "threads (0: all cores)");
     bool no_correction = false, no_deskew = false;
     app.add_flag("--no-kitti-correction", no_correction,
                  "no 0.205 deg KITTI vertical correction (other sensors, sage_icp_sim --ideal)");
@@ -105,11 +131,38 @@ Options parse(int argc, char **argv) {
     sage_icp::tools::parse(app, argc, argv);
     o.preset.kitti_vertical_correction = !no_correction;
     o.deskew = !no_deskew;
+    o.config_given = config->count() > 0;
+    if (max_range->count())
+        o.flags.push_back({"--max-range", {"data.max_range", o.preset.max_range}});
+    if (min_range->count())
+        o.flags.push_back({"--min-range", {"data.min_range", o.preset.min_range}});
+    if (threads->count()) {
+        o.flags.push_back(
+            {"--threads",
+             {"registration.max_num_threads", static_cast<long long>(o.preset.num_threads)}});
+    }
+    if (no_correction) {
+        o.flags.push_back({"--no-kitti-correction", {"data.kitti_vertical_correction", false}});
+    }
+    if (no_deskew) o.flags.push_back({"--no-deskew", {"data.deskew", false}});
     const auto configs = sage_icp::configurationNames();
-    if (std::find(configs.begin(), configs.end(), o.config) == configs.end()) {
+    const auto known = [&](const std::string &name) {
+        return std::find(configs.begin(), configs.end(), name) != configs.end();
+    };
+    if (!o.dump_config.empty()) {
+        if (!known(o.dump_config)) {
+            sage_icp::tools::usageError(app, "--dump-config: unknown configuration '" +
+                                                 o.dump_config + "' (configurations: " + names +
+                                                 ")");
+        }
+        o.config = o.dump_config;
+        return o;
+    }
+    if (!known(o.config)) {
         sage_icp::tools::usageError(app, "--config: unknown configuration '" + o.config +
                                              "' (configurations: " + names + ")");
     }
+    if (o.sequence.empty()) sage_icp::tools::usageError(app, "INPUT is required");
     if (o.output.empty() && o.output_dir.empty()) {
         sage_icp::tools::usageError(app, "give --output POSES.txt or --output-dir DIR");
     }
@@ -205,6 +258,40 @@ struct RunFiles {
     }
 };
 
+/// The settings a run uses: the preset's (`config`), then `file`'s, then the flags given.
+template <class Config>
+Config effectiveConfig(Config config, const Options &o, const sage_icp::tools::ConfigFile *file) {
+    if (file != nullptr) sage_icp::tools::applyConfigFile(*file, o.config, config);
+    for (const auto &[flag, setting] : o.flags) {
+        try {
+            sage_icp::applySetting(config, setting.first, setting.second);
+        } catch (const sage_icp::SettingError &e) {
+            throw std::invalid_argument(flag + ": " + e.what());
+        }
+    }
+    return config;
+}
+
+/// The configuration the run uses: --config's, or the file's `configuration:` (they must agree).
+std::string chooseConfiguration(const Options &o, const sage_icp::tools::ConfigFile *file) {
+    if (file == nullptr || file->configuration.empty()) return o.config;
+    const std::string &named = file->configuration;
+    const auto configs = sage_icp::configurationNames();
+    if (std::find(configs.begin(), configs.end(), named) == configs.end()) {
+        std::string names;
+        for (const auto &n : configs) names += (names.empty() ? "" : ", ") + n;
+        throw sage_icp::tools::ConfigFileError(
+            file->path, file->configuration_line,
+            "unknown configuration '" + named + "' (configurations: " + names + ")");
+    }
+    if (o.config_given && named != o.config) {
+        throw sage_icp::tools::ConfigFileError(
+            file->path, file->configuration_line,
+            "configuration '" + named + "' conflicts with --config " + o.config);
+    }
+    return named;
+}
+
 /// Absolute trajectory error: RMSE of the position differences, with no alignment (both
 /// trajectories start at the first frame's pose, which odometry fixes), in metres.
 double ateRmse(const std::vector<Eigen::Isometry3d> &gt, const std::vector<Eigen::Isometry3d> &r) {
@@ -223,8 +310,38 @@ nlohmann::json number(double v) {
 }  // namespace
 
 int main(int argc, char **argv) {
-    const Options opt = parse(argc, argv);
+    Options opt = parse(argc, argv);
     try {
+        // The settings are read and checked before anything else: a bad file fails at once.
+        std::unique_ptr<sage_icp::tools::ConfigFile> config_file;
+        if (!opt.config_file.empty()) {
+            config_file = std::make_unique<sage_icp::tools::ConfigFile>(
+                sage_icp::tools::readConfigFile(opt.config_file));
+        }
+        opt.config = chooseConfiguration(opt, config_file.get());
+        std::string config_yaml;
+        bool deskew_setting = true;
+        sage_icp::visitConfiguration<sage_icp::io::KittiPoint>(
+            opt.config, opt.preset, [&](auto &preset) {
+                using Pipeline = std::decay_t<decltype(preset)>;
+                const auto config = effectiveConfig(preset.config(), opt, config_file.get());
+                try {
+                    const Pipeline check(config);  // the checks that involve several settings
+                } catch (const std::invalid_argument &e) {
+                    if (!config_file) throw;
+                    throw sage_icp::tools::ConfigFileError(
+                        config_file->path, 0, std::string("inconsistent settings: ") + e.what());
+                }
+                config_yaml = sage_icp::tools::configYaml(config, opt.config);
+                deskew_setting = config.pipeline.preprocess.deskew;
+            });
+        if (!opt.dump_config.empty()) {
+            std::printf(
+                "# sage_icp_kitti %s: configuration '%s' (read back with --config-file)\n%s",
+                SAGE_ICP_VERSION, opt.config.c_str(), config_yaml.c_str());
+            return 0;
+        }
+        opt.deskew = opt.deskew && deskew_setting;
         const sage_icp::io::ScanSequence seq(opt.sequence);
         const std::size_t first = static_cast<std::size_t>(opt.first);
         if (first >= seq.size()) {
@@ -238,7 +355,14 @@ int main(int argc, char **argv) {
             opt.frames > 0 ? std::min<std::size_t>(opt.frames, available) : available;
         // Every output is opened before the first frame: an unwritable path is found now.
         std::unique_ptr<RunFiles> files;
-        if (!opt.output_dir.empty()) files = std::make_unique<RunFiles>(opt.output_dir);
+        if (!opt.output_dir.empty()) {
+            files = std::make_unique<RunFiles>(opt.output_dir);
+            const fs::path yaml_file = files->dir / "config.yaml";
+            std::ofstream yaml = openOutput(yaml_file);
+            yaml << "# the effective settings of this sage_icp_kitti run (a --config-file)\n"
+                 << config_yaml;
+            flushOutput(yaml, yaml_file);
+        }
         if (!opt.output.empty()) checkWritable(opt.output);
         if (!opt.save_map.empty()) checkWritable(opt.save_map);
         const auto frameTime = [&](std::size_t frame) {
@@ -285,8 +409,10 @@ int main(int argc, char **argv) {
         std::vector<double> overlap, information;
         sage_icp::tools::Progress progress(n);
         sage_icp::visitConfiguration<sage_icp::io::KittiPoint>(
-            opt.config, opt.preset, [&](auto &pipeline) {
-                if (UsesLabels<std::decay_t<decltype(pipeline)>>::value && labels == "none") {
+            opt.config, opt.preset, [&](auto &preset) {
+                using Pipeline = std::decay_t<decltype(preset)>;
+                Pipeline pipeline(effectiveConfig(preset.config(), opt, config_file.get()));
+                if (UsesLabels<Pipeline>::value && labels == "none") {
                     std::fprintf(stderr,
                                  "sage_icp_kitti: warning: '%s' is a semantic configuration but "
                                  "%s has no labels (no label field, no labels/ folder, or "

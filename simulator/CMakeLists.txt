@@ -39,3 +39,4 @@ target_compile_options(sage_icp_simulator PRIVATE ${SAGE_ICP_WARNINGS})
 add_executable(sage_icp_sim app/sage_icp_sim.cpp)
 target_link_libraries(sage_icp_sim PRIVATE sage_icp_simulator sage_icp_tool_support)
 target_compile_options(sage_icp_sim PRIVATE ${SAGE_ICP_WARNINGS})
+install(TARGETS sage_icp_sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} OPTIONAL)  # cmake --install

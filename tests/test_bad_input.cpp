@@ -27,8 +27,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "sage_icp/kiss_icp.hpp"
-#include "sage_icp/pipeline.hpp"
+#include "sage_icp/sage_icp.hpp"
 #include "synthetic_scene.hpp"
 
 using namespace sage_icp;

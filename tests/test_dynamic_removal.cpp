@@ -307,19 +307,23 @@ TEST_CASE("RDI as a pipeline stage: on for sage, off for kiss and sage-no-rdi", 
     const auto direct =
         sage_icp::detectDynamicInstances(as_read, SemanticKittiLabels(), DynamicRemovalSetting());
     REQUIRE(direct.removed_points > 0);
-    for (const std::string name : {"sage", "kiss", "sage-no-rdi"}) {
-        sage_icp::visitConfiguration<P>(name, {}, [&](auto &pipeline) {
-            const auto result = pipeline.registerFrame(scan);
-            INFO(name);
-            REQUIRE(result.preprocess.kept == scan.size());
-            if (name == "sage") {
-                CHECK(result.dynamic.removed == direct.removed);
-                CHECK(result.dynamic.removed_points == direct.removed_points);
-            } else {
-                CHECK(result.dynamic.removed.empty());
-            }
-        });
-    }
+    // Only these three compositions are instantiated (presetConfig, not visitConfiguration).
+    const auto run = [&](auto pipeline, const std::string &name) {
+        const auto result = pipeline.registerFrame(scan);
+        INFO(name);
+        REQUIRE(result.preprocess.kept == scan.size());
+        if (name == "sage") {
+            CHECK(result.dynamic.removed == direct.removed);
+            CHECK(result.dynamic.removed_points == direct.removed_points);
+        } else {
+            CHECK(result.dynamic.removed.empty());
+        }
+    };
+    using sage_icp::presetConfig;
+    run(sage_icp::SageICP<P>(presetConfig<sage_icp::SageICP<P>>("sage", {})), "sage");
+    run(sage_icp::KissICP<P>(presetConfig<sage_icp::KissICP<P>>("kiss", {})), "kiss");
+    run(sage_icp::SageNoRDI<P>(presetConfig<sage_icp::SageNoRDI<P>>("sage-no-rdi", {})),
+        "sage-no-rdi");
 }
 
 TEST_CASE("RDI's motion check in the pipeline: a stopped car is removed once, then kept", "[rdi]") {

@@ -3,18 +3,19 @@
 // sage_icp_onnx_segmenter).
 #ifdef SAGE_ICP_HAVE_ONNX_SEGMENTER
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <set>
 #include <string>
 #include <vector>
 
 #include "sage_icp/io/kitti.hpp"
-#include "sage_icp/kiss_icp.hpp"
-#include "sage_icp/pipeline.hpp"
+#include "sage_icp/sage_icp.hpp"
 #include "sage_icp_onnx/evaluation.hpp"
 #include "sage_icp_onnx/onnx_segmenter.hpp"
 #include "synthetic_scene.hpp"
@@ -45,16 +46,16 @@ std::vector<SegmenterPoint> syntheticSensorScan() {
 fs::path editedModelDir(const std::string &name, const std::string &key, const std::string &line) {
     const fs::path dir = fs::temp_directory_path() / ("sage_icp_onnx_test_" + name);
     fs::create_directories(dir);
-    std::ifstream in(kModelDir / "config.txt");
-    std::ofstream out(dir / "config.txt");
+    std::ifstream in(kModelDir / "config.yaml");
+    std::ofstream out(dir / "config.yaml");
     std::string text;
     bool replaced = false;
     while (std::getline(in, text)) {
-        if (!key.empty() && text.rfind(key + " ", 0) == 0) {
+        if (!key.empty() && text.rfind(key + ":", 0) == 0) {
             out << line << "\n";
             replaced = true;
-        } else if (text.rfind("model ", 0) == 0) {
-            out << "model " << (kModelDir / "model.onnx").string() << "\n";
+        } else if (text.rfind("model:", 0) == 0) {
+            out << "model: " << (kModelDir / "model.onnx").string() << "\n";
         } else {
             out << text << "\n";
         }
@@ -146,34 +147,46 @@ TEST_CASE("OnnxSegmenter: missing files, malformed configs and wrong shapes are 
     CHECK_THAT(loadError(kModelDir / "no_such_dir"), Catch::Contains("not found"));
     const fs::path empty = fs::temp_directory_path() / "sage_icp_onnx_test_empty";
     fs::create_directories(empty);
-    CHECK_THAT(loadError(empty), Catch::Contains("config.txt") && Catch::Contains("cannot open"));
-    CHECK_THAT(loadError(editedModelDir("nomodel", "model", "model missing.onnx")),
+    CHECK_THAT(loadError(empty), Catch::Contains("config.yaml") && Catch::Contains("cannot open"));
+    CHECK_THAT(loadError(editedModelDir("nomodel", "model", "model: missing.onnx")),
                Catch::Contains("missing.onnx") && Catch::Contains("not found"));
-    CHECK_THAT(loadError(editedModelDir("badkey", "", "colour blue")),
-               Catch::Contains("unknown key 'colour'"));
-    CHECK_THAT(loadError(editedModelDir("badnum", "height", "height sixty")),
-               Catch::Contains("'height'") && Catch::Contains("sixty"));
-    CHECK_THAT(loadError(editedModelDir("badstd", "std", "std 1 2 3")),
+    // An appended line is the line after the committed config's last.
+    std::ifstream committed(kModelDir / "config.yaml");
+    const std::string appended =
+        std::to_string(std::count(std::istreambuf_iterator<char>(committed),
+                                  std::istreambuf_iterator<char>(), '\n') +
+                       1);
+    CHECK_THAT(loadError(editedModelDir("badkey", "", "colour: blue")),
+               Catch::Contains("config.yaml:" + appended + ": unknown key 'colour'"));
+    CHECK_THAT(loadError(editedModelDir("badnum", "height", "height: sixty")),
+               Catch::Contains("config.yaml:3: 'height'") && Catch::Contains("sixty"));
+    CHECK_THAT(loadError(editedModelDir("badstd", "std", "std: [1, 2, 3]")),
                Catch::Contains("'std' needs 5 value(s), got 3"));
+    CHECK_THAT(loadError(editedModelDir("yaml", "std", "std: [1, 2, 3")),
+               Catch::Contains("config.yaml:") && Catch::Contains("malformed YAML"));
+    CHECK_THAT(loadError(editedModelDir("twice", "", "height: 64")),
+               Catch::Contains("config.yaml:" + appended + ": 'height' given twice"));
     CHECK_THAT(loadError(editedModelDir("nomap", "learning_map_inv", "# gone")),
                Catch::Contains("missing required key 'learning_map_inv'"));
     // The model has 16 outputs: a config with 17 classes is an output-shape mismatch.
     CHECK_THAT(loadError(editedModelDir("classes", "learning_map_inv",
-                                        "learning_map_inv 10 18 20 40 44 48 49 50 51 52 70 71 72 "
-                                        "80 81 99 1")),
+                                        "learning_map_inv: [10, 18, 20, 40, 44, 48, 49, 50, 51, "
+                                        "52, 70, 71, 72, 80, 81, 99, 1]")),
                Catch::Contains("outputs 1 x 16 x") && Catch::Contains("expects 1 x 17 x"));
-    CHECK_THAT(loadError(editedModelDir("map", "learning_map", "learning_map 10:0 99:16")),
+    CHECK_THAT(loadError(editedModelDir("map", "learning_map", "learning_map: {10: 0, 99: 16}")),
                Catch::Contains("sends id 99 to class 16, outside 0..15"));
     // A repeated id is refused, not overwritten (the fuzzer found "60:-3 ... 60:3" accepted).
-    CHECK_THAT(loadError(editedModelDir("dup", "learning_map", "learning_map 10:0 60:-3 60:3")),
-               Catch::Contains("lists id 60 twice"));
-    CHECK_THAT(loadError(editedModelDir("negclass", "learning_map", "learning_map 10:0 60:-3")),
-               Catch::Contains("sends id 60 to class -3"));
+    CHECK_THAT(
+        loadError(editedModelDir("dup", "learning_map", "learning_map: {10: 0, 60: -3, 60: 3}")),
+        Catch::Contains("lists id 60 twice"));
+    CHECK_THAT(
+        loadError(editedModelDir("negclass", "learning_map", "learning_map: {10: 0, 60: -3}")),
+        Catch::Contains("sends id 60 to class -3"));
     // 63 rows cannot pass the stride-2 level and come back to 63: an input-shape mismatch.
-    CHECK_THAT(loadError(editedModelDir("rows", "height", "height 63")),
+    CHECK_THAT(loadError(editedModelDir("rows", "height", "height: 63")),
                Catch::Contains("does not accept the input 1 x 5 x 63 x"));
     // Not an ONNX file at all.
-    const fs::path junk = editedModelDir("junk", "model", "model junk.onnx");
+    const fs::path junk = editedModelDir("junk", "model", "model: junk.onnx");
     std::ofstream(junk / "junk.onnx") << "not a protobuf";
     CHECK_THAT(loadError(junk), Catch::Contains("junk.onnx"));
 }

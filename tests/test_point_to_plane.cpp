@@ -170,17 +170,19 @@ TEST_CASE("kiss-p2pl and sage-ground-plane recover known motions through the pip
     Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
     truth.translation() = Eigen::Vector3d(0.8, -0.3, 0.05);
     truth.linear() = Eigen::AngleAxisd(0.04, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    for (const std::string name : {"kiss-p2pl", "sage-ground-plane"}) {
-        PresetOptions options;
-        options.max_range = 60.0;
-        visitConfiguration<test::LabelledPoint>(name, options, [&](auto &icp) {
-            icp.registerFrame(scene);
-            const FrameResult r = icp.registerFrame(test::seenFrom(scene, truth));
-            const Eigen::Isometry3d error = truth.inverse() * r.pose;
-            INFO(name << ": " << error.translation().transpose());
-            CHECK(r.status == FrameStatus::kOk);
-            CHECK(error.translation().norm() < 5e-3);
-            CHECK(rotationAngle(error) * 180.0 / M_PI < 0.02);
-        });
-    }
+    PresetOptions options;
+    options.max_range = 60.0;
+    const auto run = [&](auto icp, const std::string &name) {
+        icp.registerFrame(scene);
+        const FrameResult r = icp.registerFrame(test::seenFrom(scene, truth));
+        const Eigen::Isometry3d error = truth.inverse() * r.pose;
+        INFO(name << ": " << error.translation().transpose());
+        CHECK(r.status == FrameStatus::kOk);
+        CHECK(error.translation().norm() < 5e-3);
+        CHECK(rotationAngle(error) * 180.0 / M_PI < 0.02);
+    };
+    using P = test::LabelledPoint;
+    run(KissP2Pl<P>(presetConfig<KissP2Pl<P>>("kiss-p2pl", options)), "kiss-p2pl");
+    run(SageGroundPlane<P>(presetConfig<SageGroundPlane<P>>("sage-ground-plane", options)),
+        "sage-ground-plane");
 }

@@ -5,8 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "sage_icp/kiss_icp.hpp"
-#include "sage_icp/pipeline.hpp"
+#include "sage_icp/sage_icp.hpp"
 #include "sage_icp/segmenter.hpp"
 #include "synthetic_scene.hpp"
 

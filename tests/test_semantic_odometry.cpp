@@ -42,7 +42,12 @@ TEST_CASE("presets: every name builds its composition, unknown names are listed"
             const bool paper =
                 name == "sage-paper" || name == "kitti" || name == "kitti360" || name == "kitti-gt";
             CHECK(semantic_labels == !geometry);
-            CHECK(c.dynamic_removal.enabled == (!geometry && name != "sage-no-rdi"));
+            constexpr bool rdi =
+                std::is_same_v<decltype(Config::dynamic_removal), RemoveDynamicInstances::Setting>;
+            CHECK(rdi == (!geometry && name != "sage-no-rdi"));
+            if constexpr (rdi) {  // the motion check: sage's departure, not the paper's
+                CHECK(c.dynamic_removal.motion_check == !paper);
+            }
             constexpr bool ss =
                 std::is_same_v<decltype(Config::downsample), ClassWiseVoxelDownsample::Setting>;
             constexpr bool saa_point =
@@ -102,8 +107,9 @@ TEST_CASE("presets: SageICP<PointT> defaults to the full pipeline with the kitti
           "[presets]") {
     using namespace sage_icp;
     static_assert(
-        std::is_same_v<SageICP<P>, SageICP<P, SemanticKittiLabels, ClassWiseVoxelDownsample,
-                                           SemanticNearestNeighbor, AdaptiveVoxelMap>>);
+        std::is_same_v<SageICP<P>,
+                       SageICP<P, SemanticKittiLabels, ClassWiseVoxelDownsample,
+                               SemanticNearestNeighbor, AdaptiveVoxelMap, RemoveDynamicInstances>>);
     const SageICP<P> defaulted;
     const auto &d = defaulted.config();
     bool checked = false;
@@ -116,15 +122,16 @@ TEST_CASE("presets: SageICP<PointT> defaults to the full pipeline with the kitti
             CHECK(k.map.n1 == d.map.n1);
             CHECK(k.map.n2 == d.map.n2);
             CHECK(k.map.max_distance == d.map.max_distance);
-            CHECK(k.dynamic_removal.enabled == d.dynamic_removal.enabled);
             CHECK(k.dynamic_removal.theta0 == d.dynamic_removal.theta0);
             CHECK(k.labels.label_range == d.labels.label_range);
             checked = true;
         }
     });
     CHECK(checked);
-    CHECK(d.dynamic_removal.enabled);
-    CHECK_FALSE(KissICP<P>().config().dynamic_removal.enabled);
+    static_assert(
+        std::is_same_v<decltype(SageICP<P>::Config::dynamic_removal), DynamicRemovalSetting>);
+    static_assert(
+        std::is_same_v<decltype(KissICP<P>::Config::dynamic_removal), KeepAllPoints::Setting>);
 }
 
 TEST_CASE("presets: the full pipeline's poses do not depend on the thread count", "[presets]") {
@@ -132,18 +139,19 @@ TEST_CASE("presets: the full pipeline's poses do not depend on the thread count"
     auto scene = sage_icp::test::syntheticScene(8, 2);
     std::vector<std::vector<Eigen::Isometry3d>> poses(3);
     for (int threads : {1, 2, 4}) {
-        sage_icp::visitConfiguration<LabelledPoint>(
-            "sage", {100.0, 0.0, false, threads}, [&](auto &p) {
-                for (int i = 0; i < 4; ++i) {
-                    const Eigen::Isometry3d motion(Eigen::Translation3d(0.5 * i, 0.05 * i, 0.0));
-                    auto frame = sage_icp::test::seenFrom(scene, motion);
-                    // A car driving along with the sensor: moving, on the road, removed by RDI.
-                    for (auto &q : frame) {
-                        if (q.label == 10) q.x += static_cast<float>(0.5 * i);
-                    }
-                    poses[threads == 4 ? 2 : threads - 1].push_back(p.registerFrame(frame).pose);
-                }
-            });
+        sage_icp::PresetOptions options;
+        options.num_threads = threads;
+        using Sage = sage_icp::SageICP<LabelledPoint>;
+        Sage p(sage_icp::presetConfig<Sage>("sage", options));
+        for (int i = 0; i < 4; ++i) {
+            const Eigen::Isometry3d motion(Eigen::Translation3d(0.5 * i, 0.05 * i, 0.0));
+            auto frame = sage_icp::test::seenFrom(scene, motion);
+            // A car driving along with the sensor: moving, on the road, removed by RDI.
+            for (auto &q : frame) {
+                if (q.label == 10) q.x += static_cast<float>(0.5 * i);
+            }
+            poses[threads == 4 ? 2 : threads - 1].push_back(p.registerFrame(frame).pose);
+        }
     }
     for (std::size_t i = 0; i < poses[0].size(); ++i) {
         CHECK(poses[0][i].matrix() == poses[1][i].matrix());  // bit-identical, 1 / 2 / 4 threads
@@ -240,17 +248,17 @@ TEST_CASE("Odometry on 1000 frames of a simulated highway in heavy traffic: sage
     sim::SensorConfig sensor = sim::SensorConfig::ideal();
     sensor.columns = 1024;
     const sim::Simulator simulator(world, sensor);
-    const sage_icp::PresetOptions options{100.0, 0.0, false, 2};
+    sage_icp::PresetOptions options;
+    options.num_threads = 2;
     std::vector<OdometryRun> runs;
-    sage_icp::visitConfiguration<sim::Point>("kiss", options, [&](auto &p) {
-        runs.push_back(makeRun<std::decay_t<decltype(p)>>("kiss", p.config(), false));
-    });
-    sage_icp::visitConfiguration<sim::Point>("kitti-gt", options, [&](auto &p) {
-        runs.push_back(makeRun<std::decay_t<decltype(p)>>("kitti-gt, GT labels", p.config(), true));
-    });
-    sage_icp::visitConfiguration<sim::Point>("sage", options, [&](auto &p) {
-        runs.push_back(makeRun<std::decay_t<decltype(p)>>("sage, 20 % noise", p.config(), true));
-    });
+    runs.push_back(makeRun<sage_icp::KissICP<sim::Point>>(
+        "kiss", sage_icp::presetConfig<sage_icp::KissICP<sim::Point>>("kiss", options), false));
+    runs.push_back(makeRun<sage_icp::SageICP<sim::Point>>(
+        "kitti-gt, GT labels",
+        sage_icp::presetConfig<sage_icp::SageICP<sim::Point>>("kitti-gt", options), true));
+    runs.push_back(makeRun<sage_icp::SageICP<sim::Point>>(
+        "sage, 20 % noise", sage_icp::presetConfig<sage_icp::SageICP<sim::Point>>("sage", options),
+        true));
     const auto noise = sim::NoiseModel::parse("uniform:0.2");
     for (std::size_t i = 0; i < frames; ++i) {
         const sim::Scan scan = simulator.scanFrame(trajectory, i);
@@ -301,17 +309,16 @@ TEST_CASE("Regression (issue 14): on the README demo's urban drive sage does not
     sim::SensorConfig sensor = sim::SensorConfig::ideal();
     sensor.columns = 1024;
     const sim::Simulator simulator(world, sensor);
-    const sage_icp::PresetOptions options{100.0, 0.0, false, 2};
+    sage_icp::PresetOptions options;
+    options.num_threads = 2;
     std::vector<OdometryRun> runs;
-    sage_icp::visitConfiguration<sim::Point>("kiss", options, [&](auto &p) {
-        runs.push_back(makeRun<std::decay_t<decltype(p)>>("kiss", p.config(), false));
-    });
-    sage_icp::visitConfiguration<sim::Point>("sage", options, [&](auto &p) {
-        runs.push_back(makeRun<std::decay_t<decltype(p)>>("sage", p.config(), true));
-    });
-    sage_icp::visitConfiguration<sim::Point>("sage-paper", options, [&](auto &p) {
-        runs.push_back(makeRun<std::decay_t<decltype(p)>>("sage-paper", p.config(), true));
-    });
+    runs.push_back(makeRun<sage_icp::KissICP<sim::Point>>(
+        "kiss", sage_icp::presetConfig<sage_icp::KissICP<sim::Point>>("kiss", options), false));
+    runs.push_back(makeRun<sage_icp::SageICP<sim::Point>>(
+        "sage", sage_icp::presetConfig<sage_icp::SageICP<sim::Point>>("sage", options), true));
+    runs.push_back(makeRun<sage_icp::SageICP<sim::Point>>(
+        "sage-paper", sage_icp::presetConfig<sage_icp::SageICP<sim::Point>>("sage-paper", options),
+        true));
     for (std::size_t i = 0; i < frames; ++i) {
         const sim::Scan scan = simulator.scanFrame(trajectory, i);
         for (auto &run : runs) run.poses.push_back(run.step(scan, scan.labels));

@@ -334,3 +334,111 @@ TEST_CASE("a semantic configuration without labels is warned about", "[tool][cli
     CHECK(labelled.code == 0);
     CHECK_THAT(labelled.err, !Contains("warning"));
 }
+
+TEST_CASE("sage_icp_kitti --config-file refuses bad files naming the file, line and key",
+          "[tool][cli][config]") {
+    sage_icp::test::TempDir tmp("tools_cli");
+    const std::string tool = toolPath("examples", "sage_icp_kitti").string();
+    struct Case {
+        std::string what, text, config, message;  // message: after "<file>:<line>: "
+        int line;
+    };
+    for (const Case &c : {
+             Case{"unknown key", "data:\n  max_range: 80\n  max_rang: 80\n", "kiss",
+                  "setting 'data.max_rang': unknown (known: data.max_range", 3},
+             Case{"bad value type", "registration:\n  max_num_iterations: 2.5\n", "kiss",
+                  "setting 'registration.max_num_iterations': must be an integer", 2},
+             Case{"a string", "data:\n  deskew: \"yes\"\n", "kiss",
+                  "setting 'data.deskew': must be a number or a bool, got the string \"yes\"", 2},
+             Case{"out of range", "dynamic_removal:\n  theta0: 1.5\n", "sage",
+                  "setting 'dynamic_removal.theta0': must be in [0, 1], got 1.5", 2},
+             Case{"not in the composition", "mapping:\n  voxel_size: 1.0\nadaptive_map:\n  n1: 5\n",
+                  "kiss", "setting 'adaptive_map.n1': not part of configuration 'kiss'", 4},
+             Case{"given twice", "data:\n  max_range: 80\ndata.max_range: 70\n", "kiss",
+                  "setting 'data.max_range': given twice (first on line 2)", 3},
+             Case{"malformed YAML", "data:\n  max_range: [80, 90\n", "kiss", "malformed YAML", 3},
+             Case{"conflicting configuration", "configuration: sage\n", "kiss",
+                  "configuration 'sage' conflicts with --config kiss", 1},
+         }) {
+        INFO(c.what);
+        const fs::path file = tmp.path / "bad.yaml";
+        writeBytes(file, c.text);
+        // INPUT does not exist: the file is refused before the sequence is opened.
+        const auto r = runTool(tool + " " + (tmp.path / "no_seq").string() + " --config " +
+                                   c.config + " --config-file " + file.string() + " --output " +
+                                   (tmp.path / "p.txt").string(),
+                               tmp.path);
+        CHECK(r.code == 2);
+        CHECK_THAT(r.err,
+                   Contains(file.string() + ":" + std::to_string(c.line) + ": " + c.message));
+    }
+    // Settings that are each valid but not together: the pipeline's check, naming the file.
+    const fs::path both = tmp.path / "both.yaml";
+    writeBytes(both, "adaptive_map:\n  n1: 30\n  n2: 20\n");
+    const auto inconsistent = runTool(
+        tool + " seq --config sage --config-file " + both.string() + " --output p.txt", tmp.path);
+    CHECK(inconsistent.code == 2);
+    CHECK_THAT(inconsistent.err, Contains(both.string() + ": inconsistent settings: ") &&
+                                     Contains("n2 must be >= n1 = 30, got 20"));
+    const auto missing = runTool(
+        tool + " seq --config-file " + (tmp.path / "none.yaml").string() + " --output p.txt",
+        tmp.path);
+    CHECK(missing.code == 2);
+    CHECK_THAT(missing.err, Contains((tmp.path / "none.yaml").string() +
+                                     ": cannot open the configuration file"));
+}
+
+TEST_CASE("sage_icp_kitti --dump-config reads back to the same run; --output-dir has config.yaml",
+          "[tool][cli][config]") {
+    sage_icp::test::TempDir tmp("tools_cli");
+    const fs::path seq = writeSequence(tmp.path / "seq", 4);
+    const std::string tool = toolPath("examples", "sage_icp_kitti").string();
+    const auto body = [](const std::string &yaml) {  // without the '#' header lines
+        std::string out;
+        for (const auto &line : lines(yaml)) {
+            if (line.rfind("#", 0) != 0) out += line + "\n";
+        }
+        return out;
+    };
+    for (const std::string name : {"kiss", "sage"}) {
+        INFO(name);
+        const auto dump = runTool(tool + " --dump-config " + name, tmp.path);
+        REQUIRE(dump.code == 0);
+        CHECK_THAT(dump.out, Contains("configuration: " + name + "\n"));
+        const fs::path file = tmp.path / (name + ".yaml");
+        writeBytes(file, dump.out);
+        const fs::path by_name = tmp.path / (name + "_by_name");
+        const fs::path by_file = tmp.path / (name + "_by_file");
+        const auto a = runTool(tool + " " + seq.string() + " --threads 1 --config " + name +
+                                   " --output-dir " + by_name.string(),
+                               tmp.path);
+        // The file names the configuration: no --config needed.
+        const auto b = runTool(tool + " " + seq.string() + " --threads 1 --config-file " +
+                                   file.string() + " --output-dir " + by_file.string(),
+                               tmp.path);
+        INFO(a.err << b.err);
+        REQUIRE(a.code == 0);
+        REQUIRE(b.code == 0);
+        CHECK(readText(by_name / "poses_kitti.txt") == readText(by_file / "poses_kitti.txt"));
+        // --threads 1 applies after the file, on both; otherwise the effective settings are the
+        // dump's.
+        const std::string written = body(readText(by_file / "config.yaml"));
+        CHECK(written == body(readText(by_name / "config.yaml")));
+        CHECK_THAT(written, Contains("max_num_threads: 1 "));
+        std::string dumped = body(dump.out);
+        const auto at = dumped.find("max_num_threads: 0 ");
+        REQUIRE(at != std::string::npos);
+        dumped.replace(at, 19, "max_num_threads: 1 ");
+        CHECK(written == dumped);
+    }
+    // A setting from the file takes effect: a shorter range changes the poses.
+    const fs::path file = tmp.path / "near.yaml";
+    writeBytes(file, "configuration: kiss\ndata:\n  max_range: 12.0\n");
+    const auto near = runTool(tool + " " + seq.string() + " --threads 1 --config-file " +
+                                  file.string() + " --output-dir " + (tmp.path / "near").string(),
+                              tmp.path);
+    REQUIRE(near.code == 0);
+    CHECK_THAT(readText(tmp.path / "near" / "config.yaml"), Contains("max_range: 12.0 "));
+    CHECK(readText(tmp.path / "near" / "poses_kitti.txt") !=
+          readText(tmp.path / "kiss_by_name" / "poses_kitti.txt"));
+}

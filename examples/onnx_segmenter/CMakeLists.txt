@@ -10,6 +10,7 @@ if(NOT TARGET sage_icp::sage_icp)
   find_package(sage_icp REQUIRED)
 endif()
 
+include(GNUInstallDirs)
 find_package(OpenCV QUIET COMPONENTS core dnn)
 if(NOT OpenCV_FOUND)
   message(STATUS "sage_icp: OpenCV (core, dnn) not found, skipping examples/onnx_segmenter "
@@ -20,7 +21,15 @@ message(STATUS "sage_icp: building examples/onnx_segmenter with OpenCV ${OpenCV_
 
 add_library(sage_icp_onnx_segmenter STATIC ${CMAKE_CURRENT_SOURCE_DIR}/src/onnx_segmenter.cpp)
 target_include_directories(sage_icp_onnx_segmenter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(sage_icp_onnx_segmenter PUBLIC sage_icp::sage_icp PRIVATE ${OpenCV_LIBS})
+# The model's config.yaml (segmenter_config.hpp, included by the public header): yaml-cpp.
+find_package(yaml-cpp CONFIG REQUIRED)  # Debian libyaml-cpp-dev
+if(TARGET yaml-cpp::yaml-cpp)
+  set(SAGE_ICP_ONNX_YAML yaml-cpp::yaml-cpp)
+else()
+  set(SAGE_ICP_ONNX_YAML yaml-cpp)  # 0.7 (Debian 12)
+endif()
+target_link_libraries(sage_icp_onnx_segmenter PUBLIC sage_icp::sage_icp ${SAGE_ICP_ONNX_YAML}
+                      PRIVATE ${OpenCV_LIBS})
 target_include_directories(sage_icp_onnx_segmenter SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_options(sage_icp_onnx_segmenter PRIVATE ${SAGE_ICP_WARNINGS})
 # Where the committed model is, for the tests and the tools' defaults.
@@ -32,3 +41,4 @@ add_executable(sage_icp_onnx_segment ${CMAKE_CURRENT_SOURCE_DIR}/sage_icp_onnx_s
 target_link_libraries(sage_icp_onnx_segment PRIVATE sage_icp_onnx_segmenter sage_icp_tool_support ${OpenCV_LIBS})
 target_include_directories(sage_icp_onnx_segment SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_options(sage_icp_onnx_segment PRIVATE ${SAGE_ICP_WARNINGS})
+install(TARGETS sage_icp_onnx_segment RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} OPTIONAL)

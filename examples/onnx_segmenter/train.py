@@ -219,22 +219,22 @@ def main():
     dummy = torch.zeros(1, 5, a.height, a.width)
     torch.onnx.export(net, dummy, os.path.join(a.out, "model.onnx"), opset_version=11,
                       input_names=["input"], output_names=["logits"], do_constant_folding=True)
-    with open(os.path.join(a.out, "config.txt"), "w") as f:
+    with open(os.path.join(a.out, "config.yaml"), "w") as f:
         f.write("# sage_icp OnnxSegmenter config (written by train.py)\n")
-        f.write("model model.onnx\n")
-        f.write(f"height {a.height}\nwidth {a.width}\n")
-        f.write(f"fov_up_deg {FOV_UP}\nfov_down_deg {FOV_DOWN}\n")
+        f.write("model: model.onnx\n")
+        f.write(f"height: {a.height}\nwidth: {a.width}\n")
+        f.write(f"fov_up_deg: {FOV_UP}\nfov_down_deg: {FOV_DOWN}\n")
         f.write("# per-channel normalisation of range x y z remission over valid pixels\n")
-        f.write("mean " + " ".join(f"{v:.6f}" for v in mean.tolist()) + "\n")
-        f.write("std " + " ".join(f"{v:.6f}" for v in std.tolist()) + "\n")
+        f.write("mean: [" + ", ".join(f"{v:.6f}" for v in mean.tolist()) + "]\n")
+        f.write("std: [" + ", ".join(f"{v:.6f}" for v in std.tolist()) + "]\n")
         f.write("# class index -> SemanticKITTI id: " + " ".join(CLASS_NAMES) + "\n")
-        f.write("learning_map_inv " + " ".join(map(str, CLASS_IDS)) + "\n")
+        f.write("learning_map_inv: [" + ", ".join(map(str, CLASS_IDS)) + "]\n")
         f.write("# SemanticKITTI id -> class index, for evaluation (ids not listed: ignored)\n")
-        pairs = [f"{sid}:{k}" for k, sid in enumerate(CLASS_IDS)]
-        pairs += [f"{sid}:{CLASS_IDS.index(t)}" for sid, t in sorted(EXTRA_MAP.items())]
-        f.write("learning_map " + " ".join(pairs) + "\n")
+        pairs = [f"{sid}: {k}" for k, sid in enumerate(CLASS_IDS)]
+        pairs += [f"{sid}: {CLASS_IDS.index(t)}" for sid, t in sorted(EXTRA_MAP.items())]
+        f.write("learning_map: {" + ", ".join(pairs) + "}\n")
         f.write("# back-projection: k nearest (in range) valid pixels of a window x window patch\n")
-        f.write("knn_window 5\nknn_k 5\nknn_cutoff_m 1.0\n")
+        f.write("knn_window: 5\nknn_k: 5\nknn_cutoff_m: 1.0\n")
     print(f"trained {epoch} epochs / {step} steps of batch {a.batch} x {a.crop} columns in "
           f"{train_minutes:.1f} min on {a.threads} threads; {len(X)} frames", flush=True)
 

@@ -1,8 +1,9 @@
 // The policy concepts of SageICP, each written once and checked where a pipeline is instantiated:
 // a policy that misses a member fails to compile with a message naming it (C++17 has no
 // `concept`; these are static_asserts over detection traits). Each policy header documents its
-// concept in words: ignore_labels.hpp (LabelPolicy), uniform_voxel_downsample.hpp
-// (DownsamplePolicy), nearest_neighbor.hpp (AssociationPolicy), voxel_hash_map.hpp (MapPolicy).
+// concept in words: ignore_labels.hpp (LabelPolicy), keep_all_points.hpp (DynamicPolicy),
+// uniform_voxel_downsample.hpp (DownsamplePolicy), nearest_neighbor.hpp (AssociationPolicy),
+// voxel_hash_map.hpp (MapPolicy).
 //
 // Optional capabilities are declared by the policy, not guessed from its signatures:
 //   DownsamplePolicy   static constexpr bool takes_threads = true;
@@ -14,11 +15,13 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <type_traits>
 #include <utility>
 
 #include "sage_icp/correspondence.hpp"
+#include "sage_icp/dynamic_removal_result.hpp"
 #include "sage_icp/labelled_cloud.hpp"
 
 namespace sage_icp {
@@ -50,6 +53,16 @@ using ClassProperties = decltype(std::declval<const L &>().isDynamic(Label{}),
                                  std::declval<const L &>().isLandmark(Label{}),
                                  std::declval<const L &>().isOrdinary(Label{}),
                                  std::declval<const L &>().isCritical(Label{}));
+
+// DynamicPolicy
+template <class R>
+using ConstructStage = decltype(R(std::declval<const typename R::Setting &>(), 100.0));
+template <class R, class L>
+using RemoveDynamic = decltype(std::declval<R &>().apply(std::declval<LabelledCloud &>(),
+                                                         std::declval<const L &>(),
+                                                         std::declval<const Eigen::Isometry3d &>(),
+                                                         1,
+                                                         std::declval<DynamicRemovalResult &>()));
 
 // DownsamplePolicy
 template <class D>
@@ -136,6 +149,19 @@ constexpr bool checkLabelPolicy() {
     static_assert(kDetected<ClassProperties, L>,
                   "LabelPolicy: needs `bool isDynamic(Label) const`, isLandmark, isOrdinary and "
                   "isCritical");
+    return true;
+}
+
+/// static_asserts that R is a DynamicPolicy for labels L; true when it is.
+template <class R, class L>
+constexpr bool checkDynamicPolicy() {
+    using namespace detail;
+    static_assert(kDetected<SettingOf, R>, "DynamicPolicy: needs a nested `struct Setting`");
+    static_assert(kDetected<ConstructStage, R>,
+                  "DynamicPolicy: needs a constructor `(const Setting &, double max_range)`");
+    static_assert(kDetected<RemoveDynamic, R, L>,
+                  "DynamicPolicy: needs `void apply(LabelledCloud &, const Labels &, const "
+                  "Eigen::Isometry3d &predicted_motion, int threads, DynamicRemovalResult &)`");
     return true;
 }
 

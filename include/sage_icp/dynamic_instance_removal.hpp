@@ -33,8 +33,9 @@
 //     `min_support` of its points, and of each of its ends, moved into the previous scan by the
 //     predicted ego motion, have a vehicle point of the previous scan within `motion_gate`. The
 //     labels say what may move; the previous scan says whether it did. A parked car on the road
-//     is no longer removed; anything that moved more than about the gate in one frame still is. Without a previous scan (the first frame) step 4 decides alone. Off by default:
-//     bench/RESULTS.md, 'Measurements behind design choices', has what it does and costs.
+//     is no longer removed; anything that moved more than about the gate in one frame still is.
+//     Without a previous scan (the first frame) step 4 decides alone. Off in the setting's default
+//     (the paper's form), on in the `sage` preset (presets.hpp says why).
 #pragma once
 
 #include <nanoflann.hpp>
@@ -53,16 +54,16 @@
 #include "sage_icp/detail/euclidean_clustering.hpp"
 #include "sage_icp/detail/parallel.hpp"
 #include "sage_icp/detail/setting_check.hpp"
+#include "sage_icp/dynamic_removal_result.hpp"
 #include "sage_icp/labelled_cloud.hpp"
 
 namespace sage_icp {
 
-/// Every number finite. The pipeline validates these settings at construction whether or not RDI
-/// is enabled; detectDynamicInstances validates them on every call.
+/// Every number finite. RemoveDynamicInstances (the pipeline's stage) validates these settings at
+/// construction; detectDynamicInstances validates them on every call.
 struct DynamicRemovalSetting {
     enum class Rule { kLandmarkRatio, kReferenceCount };
 
-    bool enabled = true;             ///< the pipeline runs RDI only when true and labels are used
     double cluster_tolerance = 0.5;  ///< [m] > 0, Euclidean clustering distance
     int min_cluster_size = 5;        ///< >= 1; smaller clusters are not instances
     bool remove_small_clusters = true;
@@ -74,8 +75,7 @@ struct DynamicRemovalSetting {
     Rule rule = Rule::kLandmarkRatio;
     double reference_radius = 0.5;  ///< [m] > 0, per-point search radius of kReferenceCount
     /// Step 6 of the header comment: keep a "moving" instance that the previous scan shows
-    /// standing still. Off in the paper's form and in every preset (measured: it keeps parked
-    /// cars but costs recall on fast traffic, and does not improve the odometry).
+    /// standing still. Off in the paper's form, on in the `sage` preset (presets.hpp).
     bool motion_check = false;
     double motion_gate = 0.2;  ///< [m] > 0; a point within it of the previous scan is supported
     double min_support = 0.9;  ///< in [0, 1]; the supported fraction that keeps an instance
@@ -109,19 +109,6 @@ struct DynamicRemovalSetting {
     }
 };
 
-/// One vehicle instance and the evidence for its decision.
-struct DynamicInstance {
-    std::size_t first_point = 0;      ///< index (in the input cloud) of its first point
-    std::size_t size = 0;             ///< points
-    std::size_t static_points = 0;    ///< |P_r| (kReferenceCount: static hits with multiplicity)
-    std::size_t landmark_points = 0;  ///< |P_ic| (kReferenceCount: landmark hits with multiplicity)
-    double search_radius = 0.0;       ///< the radius that decided (kLandmarkRatio)
-    double theta = 0.0;
-    /// Step 6: the fraction of its points the previous scan supports; -1 when not evaluated.
-    double support = -1.0;
-    bool parked = false;  ///< kept in the cloud
-};
-
 /// What the motion check (step 6) needs of the previous scan.
 struct PreviousScan {
     /// Its vehicle points (vehiclePoints()), in its own coordinates. Vehicles only: the ground
@@ -130,14 +117,6 @@ struct PreviousScan {
     /// The predicted motion from the previous scan to this one: a point p of this scan is at
     /// `motion * p` in the previous scan's coordinates.
     Eigen::Isometry3d motion;
-};
-
-struct DynamicRemovalResult {
-    std::vector<bool> removed;               ///< one flag per input point
-    std::vector<DynamicInstance> instances;  ///< in order of first point
-    std::size_t vehicle_points = 0;
-    std::size_t small_cluster_points = 0;  ///< vehicle points in clusters below min_cluster_size
-    std::size_t removed_points = 0;
 };
 
 /// Decides, for every vehicle instance of `cloud`, whether it is parked; see the header comment.

@@ -1,10 +1,13 @@
-// SageICP: the registration pipeline as a composition of four policies. With the plain policies it
+// SageICP: the registration pipeline as a composition of five policies. With the plain policies it
 // is KISS-ICP; each semantic policy can be swapped in alone (see kiss_icp.hpp and presets). The
 // default composition, SageICP<PointT>, is the full SAGE-ICP with Table I's KITTI odometry values.
 //
-// Per frame: preprocess (labels via the LabelPolicy) -> RDI (dynamic_instance_removal.hpp; only
-// when Config::dynamic_removal.enabled and the LabelPolicy uses labels) -> downsample (0.5 and
-// 1.5 scale) -> register -> map update.
+// Per frame: preprocess (labels via the LabelPolicy) -> dynamic removal (DynamicPolicy; RDI in
+// SAGE-ICP) -> downsample (0.5 and 1.5 scale) -> register -> map update.
+//
+// This header needs only the policy concepts and the core stages; it declares the default
+// composition's policies without defining them. Include sage_icp.hpp (everything) or kiss_icp.hpp
+// (the plain policies) to instantiate a pipeline, or the policy headers you compose.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -23,20 +26,19 @@
 #include "sage_icp/detail/parallel.hpp"
 #include "sage_icp/detail/setting_check.hpp"
 #include "sage_icp/detail/spatial_order.hpp"
-#include "sage_icp/dynamic_instance_removal.hpp"
+#include "sage_icp/dynamic_removal_result.hpp"
 #include "sage_icp/labelled_cloud.hpp"
-#include "sage_icp/policies/adaptive_voxel_map.hpp"
-#include "sage_icp/policies/class_wise_voxel_downsample.hpp"
-#include "sage_icp/policies/ignore_labels.hpp"
-#include "sage_icp/policies/nearest_neighbor.hpp"
-#include "sage_icp/policies/semantic_kitti_labels.hpp"
-#include "sage_icp/policies/semantic_nearest_neighbor.hpp"
-#include "sage_icp/policies/uniform_voxel_downsample.hpp"
-#include "sage_icp/policies/voxel_hash_map.hpp"
 #include "sage_icp/preprocessing.hpp"
 #include "sage_icp/registration.hpp"
 
 namespace sage_icp {
+
+// The default composition (SAGE-ICP); defined in policies/, included by sage_icp.hpp.
+class SemanticKittiLabels;
+class RemoveDynamicInstances;
+class ClassWiseVoxelDownsample;
+class SemanticNearestNeighbor;
+class AdaptiveVoxelMap;
 
 /// Settings of the pipeline itself; each policy has its own nested Setting. Every setting (the
 /// pipeline's and each policy's) is checked when the pipeline is constructed: an invalid one is a
@@ -138,19 +140,22 @@ template <class PointT,
           class LabelPolicy = SemanticKittiLabels,
           class DownsamplePolicy = ClassWiseVoxelDownsample,
           class AssociationPolicy = SemanticNearestNeighbor,
-          class MapPolicy = AdaptiveVoxelMap>
+          class MapPolicy = AdaptiveVoxelMap,
+          class DynamicPolicy = RemoveDynamicInstances>
 class SageICP {
     static_assert(checkLabelPolicy<LabelPolicy>() &&
+                  checkDynamicPolicy<DynamicPolicy, LabelPolicy>() &&
                   checkDownsamplePolicy<DownsamplePolicy, LabelPolicy>() &&
                   checkMapPolicy<MapPolicy, LabelPolicy>() &&
                   checkAssociationPolicy<AssociationPolicy, MapPolicy>());
 
   public:
+    using point_type = PointT;
+
     struct Config {
         PipelineSetting pipeline;
-        /// RDI; on by default exactly when the LabelPolicy uses labels (off for KISS-ICP).
-        DynamicRemovalSetting dynamic_removal = defaultDynamicRemoval();
         typename LabelPolicy::Setting labels;
+        typename DynamicPolicy::Setting dynamic_removal;
         typename DownsamplePolicy::Setting downsample;
         typename AssociationPolicy::Setting association;
         typename MapPolicy::Setting map;
@@ -159,6 +164,7 @@ class SageICP {
     explicit SageICP(const Config &config = Config())
         : config_(validated(config)),
           labels_(config_.labels),
+          dynamic_(config_.dynamic_removal, config_.pipeline.preprocess.max_range),
           downsample_(config_.downsample),
           association_(config_.association),
           map_(config_.map, config_.pipeline.voxelSize(), config_.pipeline.preprocess.max_range),
@@ -184,14 +190,7 @@ class SageICP {
         preprocess(points, n, labels, times, last_delta_, config_.pipeline.preprocess, labels_,
                    result.preprocess, cloud, buffers_.preprocess, threads_);
         const auto t1 = Clock::now();
-        if (runsDynamicRemoval()) {
-            const bool motion_check = config_.dynamic_removal.motion_check;
-            const PreviousScan previous{previous_scan_, last_delta_};
-            result.dynamic = detectDynamicInstances(cloud, labels_, config_.dynamic_removal,
-                                                    threads_, motion_check ? &previous : nullptr);
-            if (motion_check) vehiclePoints(cloud, labels_, previous_scan_);
-            if (result.dynamic.removed_points > 0) removeFlagged(cloud, result.dynamic.removed);
-        }
+        dynamic_.apply(cloud, labels_, last_delta_, threads_, result.dynamic);
         const auto t1b = Clock::now();
         const double v = config_.pipeline.voxelSize();
         downsample(cloud, 0.5, v, frame);
@@ -267,21 +266,11 @@ class SageICP {
     const MapPolicy &map() const { return map_; }
     const Config &config() const { return config_; }
     double sigma() const { return threshold_.sigma(); }
-    bool runsDynamicRemoval() const {
-        return LabelPolicy::uses_labels && config_.dynamic_removal.enabled;
-    }
 
   private:
-    static DynamicRemovalSetting defaultDynamicRemoval() {
-        DynamicRemovalSetting s;
-        s.enabled = LabelPolicy::uses_labels;
-        return s;
-    }
-
-    /// The pipeline's own settings and RDI's; each policy checks its Setting in its constructor.
+    /// The pipeline's own settings; each policy checks its Setting in its constructor.
     static Config validated(const Config &c) {
         c.pipeline.validate();
-        c.dynamic_removal.validate(c.pipeline.preprocess.max_range);
         return c;
     }
 
@@ -309,7 +298,7 @@ class SageICP {
 
     /// Per-frame working memory, kept so that a frame allocates (almost) nothing in steady state.
     struct FrameBuffers {
-        LabelledCloud cloud;   ///< preprocessed (and RDI-filtered) scan
+        LabelledCloud cloud;   ///< preprocessed scan, without what dynamic removal removed
         LabelledCloud frame;   ///< 0.5 v downsampled: what enters the map
         LabelledCloud source;  ///< 1.5 v downsampled, in Z-order (spatial_order.hpp): registered
         LabelledCloud world;   ///< frame in world coordinates
@@ -320,6 +309,7 @@ class SageICP {
 
     Config config_;
     LabelPolicy labels_;
+    DynamicPolicy dynamic_;
     DownsamplePolicy downsample_;
     AssociationPolicy association_;
     MapPolicy map_;
@@ -327,8 +317,7 @@ class SageICP {
     int threads_;
     Eigen::Isometry3d last_pose_ = Eigen::Isometry3d::Identity();
     Eigen::Isometry3d last_delta_ = Eigen::Isometry3d::Identity();
-    bool started_ = false;                        ///< a frame has been registered
-    std::vector<Eigen::Vector3d> previous_scan_;  ///< the last scan's vehicles (RDI's motion check)
+    bool started_ = false;  ///< a frame has been registered
     FrameBuffers buffers_;
 };
 

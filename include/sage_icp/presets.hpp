@@ -1,47 +1,48 @@
-// Named configurations, so that one binary can run KISS-ICP, SAGE-ICP and every ablation.
-// Each name selects a policy composition (a distinct SageICP type) and its settings; callers
-// receive the constructed pipeline through a generic visitor.
+// Named configurations, so that one binary can run KISS-ICP, SAGE-ICP and every ablation. Each
+// name selects a policy composition (a distinct SageICP type) and its settings; the table is
+// forEachPreset below (name, composition, parameters, one-line description), and
+// presetDescriptions() is what the tools' --help prints. Callers receive a constructed pipeline
+// through a generic visitor (visitConfiguration, which instantiates every composition), or the
+// settings of one composition they name (presetConfig, which instantiates only that one).
 //
-//   kiss         KISS-ICP: IgnoreLabels, UniformVoxelDownsample, NearestNeighbor, VoxelHashMap
-//   kiss-spaced  kiss with a wider map spacing (0.316 m instead of sqrt(1 / 20) = 0.224 m): the
-//                best geometry-only configuration found (issue 14), the baseline sage must beat
-//   sage         full SAGE-ICP, this project's robust default (robustParameters()). It departs
-//                from the paper's Table I / Algorithm 1 in two places (issue 14; measured:
-//                bench/RESULTS.md, 'Measurements behind design choices'):
-//                 - S_road = 2.0 instead of 0.6. Class-wise downsampling kept road on a 0.9 m
-//                   source grid, a larger share of the source points than one grid gives; the
-//                   ground rings' point-to-point matches then pull the registration toward zero
-//                   motion along travel (the along-travel bias grows with the road share). Road
-//                   is downsampled coarser instead: it constrains only height, roll and pitch.
-//                 - the adaptive map keeps a minimum spacing between a voxel's points (map voxel
-//                   1.0 m, N1 10, spacing sqrt(v^2 / N1) = 0.316 m) and applies Algorithm 1's
-//                   semantic rules in spacing form (AdaptiveVoxelMap::Setting::semantic_spacing).
-//   kiss-p2pl    kiss with a point-to-plane residual where the map voxel is flat (PointToPlane)
-//   sage-ground-plane
-//                sage with the road group registered point-to-plane (PointToPlane of SAA)
-//   sage-paper   full SAGE-ICP exactly as the paper's Table I KITTI odometry row (= a
-//                default-constructed SageICP<PointT>)
-//   kitti        another name for sage-paper
-//   kitti360     the paper's Table I KITTI raw / KITTI-360 row (map voxel 1.0 m)
-//   kitti-gt     the paper's KITTI row with gamma0 = 0.05 (the reference code's value for
-//                ground-truth labels)
-//   sage-no-rdi  sage without dynamic instance removal
-//   sage-no-ss   sage with UniformVoxelDownsample (one grid, pipeline voxel size v)
-//   sage-no-saa  sage with NearestNeighbor (plain Euclidean association)
-//   sage-no-avm  sage with KISS-ICP's VoxelHashMap of the same voxel size, N = N1 and the same
-//                spacing: only the adaptive map's semantic rules are removed
-// Each ablation changes exactly one module of `sage`. Every semantic composition uses
+// Table I of the paper lives in one place: the semantic policies' default settings are its KITTI
+// odometry row (a default-constructed SageICP<PointT> is the paper's pipeline), and
+// kittiOdometryParameters() reads them from there. `sage`, this project's default, departs from it
+// in three places (issue 14; measured: bench/RESULTS.md, 'Measurements behind design choices' and
+// 'Issue 14: RDI's default on the tune set'):
+//  - S_road = 2.0 instead of 0.6. Class-wise downsampling kept road on a 0.9 m source grid, a
+//    larger share of the source points than one grid gives; the ground rings' point-to-point
+//    matches then pull the registration toward zero motion along travel (the along-travel bias
+//    grows with the road share). Road is downsampled coarser instead: it constrains only height,
+//    roll and pitch.
+//  - the adaptive map keeps a minimum spacing between a voxel's points (map voxel 1.0 m, N1 10,
+//    spacing sqrt(v^2 / N1) = 0.316 m) and applies Algorithm 1's semantic rules in spacing form
+//    (AdaptiveVoxelMap::Setting::semantic_spacing).
+//  - RDI's motion check is on (DynamicRemovalSetting::motion_check, an extension): the paper's
+//    landmark rule removed nine in ten parked-car points in the city, where the ground a car shows
+//    the sensor is the road, not its parking strip; the check keeps a car the previous scan shows
+//    standing still. On the tune set it gave the best worst case (0.98 x kiss with ground-truth
+//    labels, 1.11 with 20 % noise; RDI off: 0.99 / 1.16, the paper's rule: 1.01 / 1.11).
+// Each ablation (sage-no-*) changes exactly one module of `sage`. Every semantic composition uses
 // SemanticKittiLabels; PresetOptions says what the data needs.
 #pragma once
 
+#include <Eigen/Core>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "sage_icp/kiss_icp.hpp"
 #include "sage_icp/pipeline.hpp"
+#include "sage_icp/policies/adaptive_voxel_map.hpp"
+#include "sage_icp/policies/class_wise_voxel_downsample.hpp"
 #include "sage_icp/policies/point_to_plane.hpp"
+#include "sage_icp/policies/remove_dynamic_instances.hpp"
+#include "sage_icp/policies/semantic_kitti_labels.hpp"
+#include "sage_icp/policies/semantic_nearest_neighbor.hpp"
 
 namespace sage_icp {
 
@@ -73,11 +74,11 @@ struct TypeTag {
 struct SemanticParameters {
     /// [m] S_road, S_plant, S_object, S_vehicle, S_building, S_unlabel
     std::vector<double> voxel_sizes;
-    double gamma0;
-    double theta0;
-    int n1, n2;
-    double r_max;
-    double map_voxel_size;
+    double gamma0 = 0.0;
+    double theta0 = 0.0;
+    int n1 = 0, n2 = 0;
+    double r_max = 0.0;           ///< [m]
+    double map_voxel_size = 0.0;  ///< [m]
     /// Not in Table I: the adaptive map's minimum spacing (AdaptiveVoxelMap::Setting).
     bool map_min_spacing = false;
     double map_spacing = 0.0;  ///< [m]; 0: sqrt(map_voxel_size^2 / N1)
@@ -92,22 +93,55 @@ struct SemanticParameters {
     std::vector<Label> plane_classes = {40, 44, 48, 49};
 };
 
+/// The paper's Table I, KITTI odometry row (with the 0.8 m map voxel of Sec. IV): the semantic
+/// policies' default settings, where those numbers are written.
 inline SemanticParameters kittiOdometryParameters() {
-    return {{0.6, 0.9, 0.8, 0.6, 1.0, 1.0}, 0.4, 0.5, 20, 40, 100.0, 0.8};
-}
-/// This project's default (`sage`); see the header comment for where and why it departs from
-/// kittiOdometryParameters().
-inline SemanticParameters robustParameters() {
-    SemanticParameters p{{2.0, 0.9, 0.8, 0.6, 1.0, 1.0}, 0.4, 0.5, 10, 40, 100.0, 1.0};
-    p.map_min_spacing = true;
-    p.map_semantic_spacing = true;
+    const ClassWiseVoxelDownsample::Setting downsample;
+    const SemanticNearestNeighbor::Setting association;
+    const DynamicRemovalSetting dynamic_removal;
+    const AdaptiveVoxelMap::Setting map;
+    SemanticParameters p;
+    p.voxel_sizes = downsample.voxel_sizes;
+    p.gamma0 = association.gamma0;
+    p.theta0 = dynamic_removal.theta0;
+    p.n1 = map.n1;
+    p.n2 = map.n2;
+    p.r_max = map.max_distance;
+    p.map_voxel_size = map.voxel_size;
     return p;
 }
+
+/// Table I's KITTI raw / KITTI-360 row (map voxel 1.0 m).
+inline SemanticParameters kitti360Parameters() {
+    SemanticParameters p = kittiOdometryParameters();
+    p.voxel_sizes = {1.0, 1.0, 0.5, 0.5, 0.5, 1.0};
+    p.gamma0 = 0.8;
+    p.map_voxel_size = 1.0;
+    return p;
+}
+
+/// This project's default (`sage`): the KITTI odometry row with the three departures of the header
+/// comment.
+inline SemanticParameters robustParameters() {
+    SemanticParameters p = kittiOdometryParameters();
+    p.voxel_sizes[0] = 2.0;  // S_road (group 0)
+    p.n1 = 10;
+    p.map_voxel_size = 1.0;
+    p.map_min_spacing = true;
+    p.map_semantic_spacing = true;
+    p.rdi_motion_check = true;
+    return p;
+}
+
 /// kiss-spaced's map spacing [m].
 inline constexpr double kKissSpacedSpacing = 0.316;
 
-inline SemanticParameters kitti360Parameters() {
-    return {{1.0, 1.0, 0.5, 0.5, 0.5, 1.0}, 0.8, 0.5, 20, 40, 100.0, 1.0};
+/// A geometry-only composition's settings: the pipeline's from `options`, the policies' defaults.
+template <class Pipeline>
+typename Pipeline::Config plainConfig(const PresetOptions &options) {
+    typename Pipeline::Config c;
+    c.pipeline = pipelineSetting(options);
+    return c;
 }
 
 /// Fills the settings of whichever semantic policies the composition `Pipeline` uses.
@@ -116,11 +150,13 @@ typename Pipeline::Config semanticConfig(const PresetOptions &options,
                                          const SemanticParameters &params) {
     typename Pipeline::Config c;
     c.pipeline = pipelineSetting(options);
-    c.dynamic_removal.theta0 = params.theta0;
-    c.dynamic_removal.motion_check = params.rdi_motion_check;
-    c.dynamic_removal.motion_gate = params.rdi_motion_gate;
-    c.dynamic_removal.min_support = params.rdi_min_support;
     using Config = typename Pipeline::Config;
+    if constexpr (std::is_same_v<decltype(Config::dynamic_removal), DynamicRemovalSetting>) {
+        c.dynamic_removal.theta0 = params.theta0;
+        c.dynamic_removal.motion_check = params.rdi_motion_check;
+        c.dynamic_removal.motion_gate = params.rdi_motion_gate;
+        c.dynamic_removal.min_support = params.rdi_min_support;
+    }
     if constexpr (std::is_same_v<decltype(Config::downsample), ClassWiseVoxelDownsample::Setting>) {
         c.downsample.voxel_sizes = params.voxel_sizes;
     }
@@ -156,7 +192,15 @@ using KissP2Pl = SageICP<PointT,
                          IgnoreLabels,
                          UniformVoxelDownsample,
                          PointToPlane<NearestNeighbor>,
-                         VoxelHashMap>;
+                         VoxelHashMap,
+                         KeepAllPoints>;
+template <class PointT>
+using SageNoRDI = SageICP<PointT,
+                          SemanticKittiLabels,
+                          ClassWiseVoxelDownsample,
+                          SemanticNearestNeighbor,
+                          AdaptiveVoxelMap,
+                          KeepAllPoints>;
 template <class PointT>
 using SageGroundPlane = SageICP<PointT,
                                 SemanticKittiLabels,
@@ -182,64 +226,127 @@ using SageNoAVM = SageICP<PointT,
                           SemanticNearestNeighbor,
                           VoxelHashMap>;
 
-inline std::vector<std::string> configurationNames() {
-    return {"kiss",       "kiss-spaced", "kiss-p2pl",  "sage",     "sage-ground-plane",
-            "sage-paper", "kitti",       "kitti360",   "kitti-gt", "sage-no-rdi",
-            "sage-no-ss", "sage-no-saa", "sage-no-avm"};
+/// One row of the preset table: a name, its composition (Pipeline) and how its settings are made.
+template <class Pipeline>
+struct Preset {
+    using pipeline_type = Pipeline;
+    const char *name;
+    const char *description;  ///< one line
+    typename Pipeline::Config (*config)(const PresetOptions &);
+};
+
+/// Calls f(Preset<Pipeline>) for every named configuration, in the order --help lists them.
+template <class PointT, class F>
+void forEachPreset(F &&f) {
+    using P = PointT;
+    const auto row = [&](auto tag, const char *name, const char *description, auto config) {
+        using Pipeline = typename decltype(tag)::type;
+        f(Preset<Pipeline>{name, description, config});
+    };
+    row(detail::TypeTag<KissICP<P>>(), "kiss",
+        "KISS-ICP: labels ignored, uniform downsampling, nearest neighbour, voxel map",
+        [](const PresetOptions &o) { return plainConfig<KissICP<P>>(o); });
+    row(detail::TypeTag<KissICP<P>>(), "kiss-spaced",
+        "kiss with the map spacing 0.316 m (sqrt(1 / 10) instead of sqrt(1 / 20))",
+        [](const PresetOptions &o) {
+            auto c = plainConfig<KissICP<P>>(o);
+            c.map.spacing = kKissSpacedSpacing;
+            return c;
+        });
+    row(detail::TypeTag<KissP2Pl<P>>(), "kiss-p2pl",
+        "kiss with a point-to-plane residual where the map is flat (PointToPlane)",
+        [](const PresetOptions &o) { return plainConfig<KissP2Pl<P>>(o); });
+    row(detail::TypeTag<SageICP<P>>(), "sage",
+        "SAGE-ICP, this project's default: S_road 2.0, spaced map, RDI motion check (presets.hpp)",
+        [](const PresetOptions &o) { return semanticConfig<SageICP<P>>(o, robustParameters()); });
+    row(detail::TypeTag<SageGroundPlane<P>>(), "sage-ground-plane",
+        "sage with the road classes registered point-to-plane", [](const PresetOptions &o) {
+            return semanticConfig<SageGroundPlane<P>>(o, robustParameters());
+        });
+    const auto paper = [](const PresetOptions &o) {
+        return semanticConfig<SageICP<P>>(o, kittiOdometryParameters());
+    };
+    row(detail::TypeTag<SageICP<P>>(), "sage-paper",
+        "SAGE-ICP exactly as the paper's Table I, KITTI odometry row", paper);
+    row(detail::TypeTag<SageICP<P>>(), "kitti", "another name for sage-paper", paper);
+    row(detail::TypeTag<SageICP<P>>(), "kitti360",
+        "the paper's Table I, KITTI raw / KITTI-360 row (map voxel 1.0 m)",
+        [](const PresetOptions &o) { return semanticConfig<SageICP<P>>(o, kitti360Parameters()); });
+    row(detail::TypeTag<SageICP<P>>(), "kitti-gt",
+        "sage-paper with gamma0 = 0.05 (the reference code's value for ground-truth labels)",
+        [](const PresetOptions &o) {
+            SemanticParameters p = kittiOdometryParameters();
+            p.gamma0 = 0.05;
+            return semanticConfig<SageICP<P>>(o, p);
+        });
+    row(detail::TypeTag<SageNoRDI<P>>(), "sage-no-rdi", "sage without dynamic instance removal",
+        [](const PresetOptions &o) { return semanticConfig<SageNoRDI<P>>(o, robustParameters()); });
+    row(detail::TypeTag<SageNoSS<P>>(), "sage-no-ss",
+        "sage with uniform downsampling (one grid, the pipeline voxel size)",
+        [](const PresetOptions &o) { return semanticConfig<SageNoSS<P>>(o, robustParameters()); });
+    row(detail::TypeTag<SageNoSAA<P>>(), "sage-no-saa", "sage with the Euclidean nearest neighbour",
+        [](const PresetOptions &o) { return semanticConfig<SageNoSAA<P>>(o, robustParameters()); });
+    row(detail::TypeTag<SageNoAVM<P>>(), "sage-no-avm",
+        "sage with KISS-ICP's voxel map of the same voxel, N = N1 and spacing",
+        [](const PresetOptions &o) { return semanticConfig<SageNoAVM<P>>(o, robustParameters()); });
 }
 
+/// Every configuration name and its one-line description, in the table's order.
+inline std::vector<std::pair<std::string, std::string>> presetDescriptions() {
+    std::vector<std::pair<std::string, std::string>> out;
+    forEachPreset<Eigen::Vector3d>(
+        [&](const auto &preset) { out.emplace_back(preset.name, preset.description); });
+    return out;
+}
+
+inline std::vector<std::string> configurationNames() {
+    std::vector<std::string> names;
+    for (const auto &entry : presetDescriptions()) names.push_back(entry.first);
+    return names;
+}
+
+namespace detail {
+[[noreturn]] inline void unknownConfiguration(const std::string &name) {
+    std::string known;
+    for (const auto &n : configurationNames()) known += (known.empty() ? "" : ", ") + n;
+    throw std::invalid_argument("unknown configuration '" + name + "' (known: " + known + ")");
+}
+}  // namespace detail
+
 /// Constructs the pipeline named `name` and calls visit(pipeline) with it (a non-const lvalue).
-/// Unknown names throw std::invalid_argument listing the known ones.
+/// Instantiates visit for every composition of the table. Unknown names throw
+/// std::invalid_argument listing the known ones.
 template <class PointT, class Visitor>
 void visitConfiguration(const std::string &name, const PresetOptions &options, Visitor &&visit) {
-    const auto run = [&](auto tag, const SemanticParameters &params, bool rdi) {
-        using Pipeline = typename decltype(tag)::type;
-        auto config = semanticConfig<Pipeline>(options, params);
-        config.dynamic_removal.enabled = rdi;
-        Pipeline pipeline(config);
+    bool found = false;
+    forEachPreset<PointT>([&](const auto &preset) {
+        if (found || name != preset.name) return;
+        found = true;
+        typename std::decay_t<decltype(preset)>::pipeline_type pipeline(preset.config(options));
         visit(pipeline);
-    };
-    SemanticParameters gt = kittiOdometryParameters();
-    gt.gamma0 = 0.05;
-    if (name == "kiss") {
-        typename KissICP<PointT>::Config config;
-        config.pipeline = pipelineSetting(options);
-        KissICP<PointT> pipeline(config);
-        visit(pipeline);
-    } else if (name == "kiss-spaced") {
-        typename KissICP<PointT>::Config config;
-        config.pipeline = pipelineSetting(options);
-        config.map.spacing = kKissSpacedSpacing;
-        KissICP<PointT> pipeline(config);
-        visit(pipeline);
-    } else if (name == "kiss-p2pl") {
-        typename KissP2Pl<PointT>::Config config;
-        config.pipeline = pipelineSetting(options);
-        KissP2Pl<PointT> pipeline(config);
-        visit(pipeline);
-    } else if (name == "sage-ground-plane") {
-        run(detail::TypeTag<SageGroundPlane<PointT>>(), robustParameters(), true);
-    } else if (name == "sage") {
-        run(detail::TypeTag<SageICP<PointT>>(), robustParameters(), true);
-    } else if (name == "sage-paper" || name == "kitti") {
-        run(detail::TypeTag<SageICP<PointT>>(), kittiOdometryParameters(), true);
-    } else if (name == "kitti360") {
-        run(detail::TypeTag<SageICP<PointT>>(), kitti360Parameters(), true);
-    } else if (name == "kitti-gt") {
-        run(detail::TypeTag<SageICP<PointT>>(), gt, true);
-    } else if (name == "sage-no-rdi") {
-        run(detail::TypeTag<SageICP<PointT>>(), robustParameters(), false);
-    } else if (name == "sage-no-ss") {
-        run(detail::TypeTag<SageNoSS<PointT>>(), robustParameters(), true);
-    } else if (name == "sage-no-saa") {
-        run(detail::TypeTag<SageNoSAA<PointT>>(), robustParameters(), true);
-    } else if (name == "sage-no-avm") {
-        run(detail::TypeTag<SageNoAVM<PointT>>(), robustParameters(), true);
-    } else {
-        std::string known;
-        for (const auto &n : configurationNames()) known += (known.empty() ? "" : ", ") + n;
-        throw std::invalid_argument("unknown configuration '" + name + "' (known: " + known + ")");
+    });
+    if (!found) detail::unknownConfiguration(name);
+}
+
+/// The settings of configuration `name`, whose composition must be Pipeline (e.g.
+/// presetConfig<SageICP<P>>("sage", options)). Instantiates no other composition. Throws
+/// std::invalid_argument for an unknown name or one of another composition.
+template <class Pipeline, class PointT = typename Pipeline::point_type>
+typename Pipeline::Config presetConfig(const std::string &name, const PresetOptions &options) {
+    std::optional<typename Pipeline::Config> config;
+    bool found = false;
+    forEachPreset<PointT>([&](const auto &preset) {
+        if (found || name != preset.name) return;
+        found = true;
+        using Candidate = typename std::decay_t<decltype(preset)>::pipeline_type;
+        if constexpr (std::is_same_v<Candidate, Pipeline>) config = preset.config(options);
+    });
+    if (!found) detail::unknownConfiguration(name);
+    if (!config) {
+        throw std::invalid_argument("configuration '" + name +
+                                    "' is not of the requested composition");
     }
+    return *config;
 }
 
 }  // namespace sage_icp

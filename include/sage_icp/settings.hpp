@@ -1,7 +1,7 @@
 // Settings by name: the one table from KISS-ICP-style configuration keys ("data.max_range",
 // "mapping.voxel_size", ...) to the fields of a pipeline's Config. The Python bindings use it for
-// their keyword arguments, and a configuration-file reader can use it for its keys, so a name
-// means the same setting everywhere.
+// their keyword arguments and sage_icp_kitti for its --config-file keys, so a name means the same
+// setting everywhere.
 //
 //   key                                   Config field                             value
 //   data.max_range                        pipeline.preprocess.max_range            number > 0
@@ -15,22 +15,44 @@
 //   registration.max_num_iterations       pipeline.registration.max_iterations     integer >= 1
 //   registration.convergence_criterion    pipeline.registration.convergence        number > 0
 //   registration.max_num_threads          pipeline.num_threads (0: all cores)      integer >= 0
+//   registration.reuse_correspondences    pipeline.registration.reuse_...          bool
+// and one section per module, present only in the compositions that have the module:
+//   labels.*             SemanticKittiLabels::Setting (label_range, drop_moving)
+//   downsampling.voxel_size.<group>
+//                        ClassWiseVoxelDownsample::Setting::voxel_sizes, one key per
+//                        SemanticKittiLabels group (road plant object vehicle building unlabeled)
+//   association.gamma0   SemanticNearestNeighbor::Setting (also inside PointToPlane)
+//   point_to_plane.*     PointToPlane::Setting (min_points, max_flatness)
+//   adaptive_map.*       AdaptiveVoxelMap::Setting (voxel_size n1 n2 max_distance min_spacing
+//                        spacing semantic_spacing)
+//   voxel_hash_map.*     VoxelHashMap::Setting (voxel_size max_distance spacing; with
+//                        mapping.max_points_per_voxel)
+//   dynamic_removal.*    DynamicRemovalSetting (theta0 cluster_tolerance ...), only where the
+//                        labels are read (RDI does nothing without them); whether RDI runs is
+//                        the composition's DynamicPolicy (sage-no-rdi has none of these keys)
+// A section is recognised by its Config member and that member's fields (detail traits below),
+// never by the composition's name, so a composition that drops or replaces a module simply
+// lacks its keys. Enumerations (kernel, prune_by, rule, unassigned) and lists of label ids
+// (PointToPlane::classes) have no key: they keep the preset's value.
 //
 // A number accepts an integer; an integer or a bool must be one. Values not given keep the
-// preset's (presets.hpp). A configuration-file reader parses its text into a SettingValue and
-// calls applySetting, as the bindings do.
+// preset's (presets.hpp). A caller parses its text into a SettingValue and calls applySetting.
+// Bounds here are each field's own; rules that involve several settings (min_range < max_range,
+// n2 >= n1) and the few stricter ones (point_to_plane.min_points >= 3) are the pipeline
+// constructor's, whose message names the header and the field.
 //
-// The key names are KISS-ICP's (its config/*.yaml), except data.kitti_vertical_correction, which
-// KISS-ICP applies in its KITTI data loader instead. mapping.voxel_size is the pipeline's voxel
-// size v (downsampling at 0.5 v / 1.5 v, KISS-ICP's map); SAGE's AdaptiveVoxelMap keeps its own
-// voxel size. mapping.max_points_per_voxel exists only for compositions with VoxelHashMap (kiss,
-// kiss-spaced, kiss-p2pl, sage-no-avm); setting it on another is an error. Every error is a SettingError whose message
-// starts with "setting '<key>'".
+// The key names of the first block are KISS-ICP's (its config/*.yaml), except
+// data.kitti_vertical_correction, which KISS-ICP applies in its KITTI data loader instead.
+// mapping.voxel_size is the pipeline's voxel size v (downsampling at 0.5 v / 1.5 v, KISS-ICP's
+// map); SAGE's AdaptiveVoxelMap keeps its own (adaptive_map.voxel_size). Setting a key the
+// composition does not have is an error. Every error is a SettingError whose message starts with
+// "setting '<key>'".
 #pragma once
 
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
+#include <iterator>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -54,8 +76,15 @@ class SettingError : public std::invalid_argument {
     std::string key_;
 };
 
-/// Lower bound of a numeric setting.
-enum class SettingBound { kNone, kPositive, kNonNegative, kAtLeastOne };
+/// Bound of a numeric setting (every number must also be finite).
+enum class SettingBound {
+    kNone,
+    kPositive,
+    kNonNegative,
+    kAtLeastOne,
+    kUnitInterval,        ///< [0, 1]
+    kUnitIntervalOpenLow  ///< (0, 1]
+};
 
 struct SettingInfo {
     const char *key;
@@ -64,11 +93,34 @@ struct SettingInfo {
 };
 
 namespace detail {
-template <class T, class = void>
-struct HasMaxPointsPerVoxel : std::false_type {};
-template <class T>
-struct HasMaxPointsPerVoxel<T, std::void_t<decltype(std::declval<T &>().max_points_per_voxel)>>
-    : std::true_type {};
+/// Whether `Config` has the member that Field<Config> names: how a section is recognised.
+template <class Config, template <class> class Field, class = void>
+struct HasField : std::false_type {};
+template <class Config, template <class> class Field>
+struct HasField<Config, Field, std::void_t<Field<Config>>> : std::true_type {};
+template <class Config, template <class> class Field>
+inline constexpr bool kHas = HasField<Config, Field>::value;
+
+template <class C>
+using MaxPointsPerVoxelField = decltype(std::declval<C &>().map.max_points_per_voxel);
+template <class C>
+using AdaptiveMapField = decltype(std::declval<C &>().map.semantic_spacing);
+template <class C>
+using LabelRangeField = decltype(std::declval<C &>().labels.label_range);
+template <class C>
+using VoxelSizesField = decltype(std::declval<C &>().downsample.voxel_sizes);
+template <class C>
+using Gamma0Field = decltype(std::declval<C &>().association.gamma0);
+template <class C>
+using PlaneField = decltype(std::declval<C &>().association.max_flatness);
+template <class C>
+using PlaneGamma0Field = decltype(std::declval<C &>().association.association.gamma0);
+template <class C>
+using DynamicRemovalField = decltype(std::declval<C &>().dynamic_removal.theta0);
+
+/// SemanticKittiLabels' groups, in its Group order (the index into downsample.voxel_sizes).
+inline constexpr const char *kGroupKeys[] = {"road",    "plant",    "object",
+                                             "vehicle", "building", "unlabeled"};
 
 inline const SettingInfo kSettingTable[] = {
     {"data.max_range", SettingBound::kPositive, "points at or beyond this range are dropped [m]"},
@@ -89,35 +141,189 @@ inline const SettingInfo kSettingTable[] = {
     {"registration.convergence_criterion", SettingBound::kPositive,
      "ICP stops when the update falls below this"},
     {"registration.max_num_threads", SettingBound::kNonNegative, "threads; 0: all cores"},
+    {"registration.reuse_correspondences", SettingBound::kNone,
+     "keep a match across iterations while provably unchanged (same poses, fewer searches)"},
+    {"labels.label_range", SettingBound::kNonNegative,
+     "labels at or beyond this range become unlabeled [m]"},
+    {"labels.drop_moving", SettingBound::kNone,
+     "drop ground-truth moving ids 252..259 instead of folding them onto their class"},
+    {"downsampling.voxel_size.road", SettingBound::kPositive, "S_road [m], Table I"},
+    {"downsampling.voxel_size.plant", SettingBound::kPositive, "S_plant [m]"},
+    {"downsampling.voxel_size.object", SettingBound::kPositive, "S_object [m]"},
+    {"downsampling.voxel_size.vehicle", SettingBound::kPositive, "S_vehicle [m]"},
+    {"downsampling.voxel_size.building", SettingBound::kPositive, "S_building [m]"},
+    {"downsampling.voxel_size.unlabeled", SettingBound::kPositive, "S_unlabel [m]"},
+    {"association.gamma0", SettingBound::kUnitIntervalOpenLow,
+     "semantic association's gamma0 in (0, 1]"},
+    {"point_to_plane.min_points", SettingBound::kAtLeastOne,
+     "map points around a match to fit a plane to (>= 3)"},
+    {"point_to_plane.max_flatness", SettingBound::kUnitIntervalOpenLow,
+     "lambda_min / lambda_mid at most this for a plane, in (0, 1]"},
+    {"adaptive_map.voxel_size", SettingBound::kNonNegative,
+     "adaptive map voxel size [m]; 0: the pipeline's"},
+    {"adaptive_map.n1", SettingBound::kAtLeastOne, "N1, points per voxel of ordinary classes"},
+    {"adaptive_map.n2", SettingBound::kAtLeastOne, "N2 >= N1, points per voxel with critical ones"},
+    {"adaptive_map.max_distance", SettingBound::kNonNegative,
+     "r_max: voxels beyond are pruned [m]; 0: max_range"},
+    {"adaptive_map.min_spacing", SettingBound::kNone,
+     "keep a minimum spacing between a voxel's points"},
+    {"adaptive_map.spacing", SettingBound::kNonNegative, "that spacing [m]; 0: sqrt(v^2 / N1)"},
+    {"adaptive_map.semantic_spacing", SettingBound::kNone,
+     "Algorithm 1's semantic rules in spacing form"},
+    {"voxel_hash_map.voxel_size", SettingBound::kNonNegative,
+     "KISS-ICP map voxel size [m]; 0: the pipeline's"},
+    {"voxel_hash_map.max_distance", SettingBound::kNonNegative,
+     "voxels beyond are pruned [m]; 0: max_range"},
+    {"voxel_hash_map.spacing", SettingBound::kNonNegative,
+     "minimum spacing of a voxel's points [m]; 0: sqrt(v^2 / N)"},
+    {"dynamic_removal.cluster_tolerance", SettingBound::kPositive,
+     "Euclidean clustering distance [m]"},
+    {"dynamic_removal.min_cluster_size", SettingBound::kAtLeastOne,
+     "smaller clusters are not instances"},
+    {"dynamic_removal.remove_small_clusters", SettingBound::kNone,
+     "drop vehicle clusters below min_cluster_size"},
+    {"dynamic_removal.search_radius", SettingBound::kPositive, "d_r [m]"},
+    {"dynamic_removal.max_search_radius", SettingBound::kNone,
+     "d_r is doubled up to this when no static point is near [m]"},
+    {"dynamic_removal.theta0", SettingBound::kUnitInterval, "theta0 in [0, 1], Table I"},
+    {"dynamic_removal.reference_radius", SettingBound::kPositive,
+     "per-point search radius of the reference-count rule [m]"},
+    {"dynamic_removal.motion_check", SettingBound::kNone,
+     "keep a moving-looking instance the previous scan shows standing still"},
+    {"dynamic_removal.motion_gate", SettingBound::kPositive,
+     "a point within this of the previous scan is supported [m]"},
+    {"dynamic_removal.min_support", SettingBound::kUnitInterval,
+     "supported fraction in [0, 1] that keeps an instance"},
 };
+
+inline const SettingInfo &settingInfo(const std::string &key) {
+    for (const SettingInfo &info : kSettingTable) {
+        if (key == info.key) return info;
+    }
+    throw std::logic_error("settings.hpp: '" + key + "' is not in kSettingTable");
+}
+
+/// A setting the composition lacks, typed as the field would be.
+template <class T>
+constexpr T *absent() {
+    return nullptr;
+}
 }  // namespace detail
 
-/// Every known key, in a fixed order.
+/// Every known key, in a fixed order (grouped by section).
 inline std::vector<SettingInfo> settingKeys() {
     return {std::begin(detail::kSettingTable), std::end(detail::kSettingTable)};
 }
 
-/// Calls f(const SettingInfo &, T *field) for every key, T one of double, int, bool; the field is
-/// nullptr when the composition `Config` has no such setting.
+/// Calls f(const SettingInfo &, T *field) for every key, in settingKeys() order, T one of double,
+/// int, bool; the field is nullptr when the composition `Config` has no such setting.
 template <class Config, class F>
 void forEachSetting(Config &c, F &&f) {
-    const SettingInfo *t = detail::kSettingTable;
+    using detail::absent;
+    using detail::kHas;
+    const auto at = [&](const char *key, auto *field) { f(detail::settingInfo(key), field); };
     auto &p = c.pipeline;
-    f(t[0], &p.preprocess.max_range);
-    f(t[1], &p.preprocess.min_range);
-    f(t[2], &p.preprocess.deskew);
-    f(t[3], &p.preprocess.kitti_vertical_correction);
-    f(t[4], &p.voxel_size);
-    if constexpr (detail::HasMaxPointsPerVoxel<decltype(c.map)>::value) {
-        f(t[5], &c.map.max_points_per_voxel);
+    at("data.max_range", &p.preprocess.max_range);
+    at("data.min_range", &p.preprocess.min_range);
+    at("data.deskew", &p.preprocess.deskew);
+    at("data.kitti_vertical_correction", &p.preprocess.kitti_vertical_correction);
+    at("mapping.voxel_size", &p.voxel_size);
+    if constexpr (kHas<Config, detail::MaxPointsPerVoxelField>) {
+        at("mapping.max_points_per_voxel", &c.map.max_points_per_voxel);
     } else {
-        f(t[5], static_cast<int *>(nullptr));
+        at("mapping.max_points_per_voxel", absent<int>());
     }
-    f(t[6], &p.threshold.initial_threshold);
-    f(t[7], &p.threshold.min_motion);
-    f(t[8], &p.registration.max_iterations);
-    f(t[9], &p.registration.convergence);
-    f(t[10], &p.num_threads);
+    at("adaptive_threshold.initial_threshold", &p.threshold.initial_threshold);
+    at("adaptive_threshold.min_motion_th", &p.threshold.min_motion);
+    at("registration.max_num_iterations", &p.registration.max_iterations);
+    at("registration.convergence_criterion", &p.registration.convergence);
+    at("registration.max_num_threads", &p.num_threads);
+    at("registration.reuse_correspondences", &p.registration.reuse_correspondences);
+
+    constexpr bool labels = kHas<Config, detail::LabelRangeField>;
+    if constexpr (labels) {
+        at("labels.label_range", &c.labels.label_range);
+        at("labels.drop_moving", &c.labels.drop_moving);
+    } else {
+        at("labels.label_range", absent<double>());
+        at("labels.drop_moving", absent<bool>());
+    }
+    for (std::size_t g = 0; g < std::size(detail::kGroupKeys); ++g) {
+        const std::string key = std::string("downsampling.voxel_size.") + detail::kGroupKeys[g];
+        double *field = nullptr;
+        if constexpr (kHas<Config, detail::VoxelSizesField>) {
+            // An empty list means "the pipeline's voxel size for every group": no per-group key.
+            if (g < c.downsample.voxel_sizes.size()) field = &c.downsample.voxel_sizes[g];
+        }
+        f(detail::settingInfo(key), field);
+    }
+    if constexpr (kHas<Config, detail::Gamma0Field>) {
+        at("association.gamma0", &c.association.gamma0);
+    } else if constexpr (kHas<Config, detail::PlaneGamma0Field>) {
+        at("association.gamma0", &c.association.association.gamma0);
+    } else {
+        at("association.gamma0", absent<double>());
+    }
+    if constexpr (kHas<Config, detail::PlaneField>) {
+        at("point_to_plane.min_points", &c.association.min_points);
+        at("point_to_plane.max_flatness", &c.association.max_flatness);
+    } else {
+        at("point_to_plane.min_points", absent<int>());
+        at("point_to_plane.max_flatness", absent<double>());
+    }
+    if constexpr (kHas<Config, detail::AdaptiveMapField>) {
+        at("adaptive_map.voxel_size", &c.map.voxel_size);
+        at("adaptive_map.n1", &c.map.n1);
+        at("adaptive_map.n2", &c.map.n2);
+        at("adaptive_map.max_distance", &c.map.max_distance);
+        at("adaptive_map.min_spacing", &c.map.min_spacing);
+        at("adaptive_map.spacing", &c.map.spacing);
+        at("adaptive_map.semantic_spacing", &c.map.semantic_spacing);
+    } else {
+        at("adaptive_map.voxel_size", absent<double>());
+        at("adaptive_map.n1", absent<int>());
+        at("adaptive_map.n2", absent<int>());
+        at("adaptive_map.max_distance", absent<double>());
+        at("adaptive_map.min_spacing", absent<bool>());
+        at("adaptive_map.spacing", absent<double>());
+        at("adaptive_map.semantic_spacing", absent<bool>());
+    }
+    if constexpr (kHas<Config, detail::MaxPointsPerVoxelField>) {
+        at("voxel_hash_map.voxel_size", &c.map.voxel_size);
+        at("voxel_hash_map.max_distance", &c.map.max_distance);
+        at("voxel_hash_map.spacing", &c.map.spacing);
+    } else {
+        at("voxel_hash_map.voxel_size", absent<double>());
+        at("voxel_hash_map.max_distance", absent<double>());
+        at("voxel_hash_map.spacing", absent<double>());
+    }
+    // RDI runs only where the LabelPolicy reads labels; elsewhere its settings would do nothing,
+    // so they are not offered. Of this project's label policies only SemanticKittiLabels reads
+    // them (recognised by its label_range).
+    if constexpr (labels && kHas<Config, detail::DynamicRemovalField>) {
+        auto &d = c.dynamic_removal;
+        at("dynamic_removal.cluster_tolerance", &d.cluster_tolerance);
+        at("dynamic_removal.min_cluster_size", &d.min_cluster_size);
+        at("dynamic_removal.remove_small_clusters", &d.remove_small_clusters);
+        at("dynamic_removal.search_radius", &d.search_radius);
+        at("dynamic_removal.max_search_radius", &d.max_search_radius);
+        at("dynamic_removal.theta0", &d.theta0);
+        at("dynamic_removal.reference_radius", &d.reference_radius);
+        at("dynamic_removal.motion_check", &d.motion_check);
+        at("dynamic_removal.motion_gate", &d.motion_gate);
+        at("dynamic_removal.min_support", &d.min_support);
+    } else {
+        at("dynamic_removal.cluster_tolerance", absent<double>());
+        at("dynamic_removal.min_cluster_size", absent<int>());
+        at("dynamic_removal.remove_small_clusters", absent<bool>());
+        at("dynamic_removal.search_radius", absent<double>());
+        at("dynamic_removal.max_search_radius", absent<double>());
+        at("dynamic_removal.theta0", absent<double>());
+        at("dynamic_removal.reference_radius", absent<double>());
+        at("dynamic_removal.motion_check", absent<bool>());
+        at("dynamic_removal.motion_gate", absent<double>());
+        at("dynamic_removal.min_support", absent<double>());
+    }
 }
 
 namespace detail {
@@ -142,6 +348,12 @@ inline void checkBound(const SettingInfo &info, double v) {
             break;
         case SettingBound::kAtLeastOne:
             if (!(v >= 1.0)) need = "must be >= 1";
+            break;
+        case SettingBound::kUnitInterval:
+            if (!(v >= 0.0 && v <= 1.0)) need = "must be in [0, 1]";
+            break;
+        case SettingBound::kUnitIntervalOpenLow:
+            if (!(v > 0.0 && v <= 1.0)) need = "must be in (0, 1]";
             break;
     }
     if (need != nullptr) throw SettingError(key, std::string(need) + ", got " + formatNumber(v));

@@ -118,12 +118,26 @@ SettingValue settingValueOf(const std::string &key, const py::handle &v) {
 }
 
 /// Full key for `name`: a full key as is, a short name (the part after the last '.') resolved.
+/// KISS-ICP's keys come first in the table and win a shared short name (voxel_size is
+/// mapping.voxel_size); any other short name must name one key (spacing is in two sections).
 std::string fullKey(const std::string &name) {
+    std::vector<std::string> matches;
     for (const SettingInfo &info : settingKeys()) {
         const std::string key = info.key;
-        if (name == key || name == key.substr(key.rfind('.') + 1)) return key;
+        if (name == key) return key;
+        if (name == key.substr(key.rfind('.') + 1)) matches.push_back(key);
     }
-    return name;  // unknown: applySetting names it and lists the known keys
+    if (matches.empty()) return name;  // unknown: applySetting names it and lists the known keys
+    const std::string first = matches.front();
+    const bool kiss = first.rfind("data.", 0) == 0 || first.rfind("mapping.", 0) == 0 ||
+                      first.rfind("adaptive_threshold.", 0) == 0 ||
+                      first.rfind("registration.", 0) == 0;
+    if (matches.size() > 1 && !kiss) {
+        std::string all;
+        for (const auto &m : matches) all += (all.empty() ? "" : ", ") + m;
+        throw SettingError(name, "ambiguous short name (" + all + "): give the full key");
+    }
+    return first;
 }
 
 Settings settingsOf(const py::object &settings, const py::kwargs &kwargs) {

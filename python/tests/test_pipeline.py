@@ -67,6 +67,23 @@ def test_settings_by_short_name_full_key_and_dict_agree():
         "registration.max_num_threads"] == 1
 
 
+def test_module_sections_exist_exactly_where_the_module_is():
+    sage = sage_icp.Pipeline("sage", gamma0=0.5, n1=12, theta0=0.25,
+                             settings={"downsampling.voxel_size.road": 1.5})
+    s = sage.settings
+    assert s["association.gamma0"] == 0.5 and s["adaptive_map.n1"] == 12
+    assert s["dynamic_removal.theta0"] == 0.25 and s["downsampling.voxel_size.road"] == 1.5
+    kiss = sage_icp.Pipeline("kiss").settings
+    assert not any(k.startswith(("association.", "adaptive_map.", "dynamic_removal.",
+                                 "downsampling.", "labels.")) for k in kiss)
+    assert "voxel_hash_map.spacing" in kiss and "adaptive_map.spacing" in s
+    assert "point_to_plane.max_flatness" in sage_icp.Pipeline("kiss-p2pl").settings
+    with pytest.raises(sage_icp.SettingError, match=r"'association.gamma0': does not apply"):
+        sage_icp.Pipeline("kiss", gamma0=0.5)
+    with pytest.raises(sage_icp.SettingError, match=r"'spacing': ambiguous short name"):
+        sage_icp.Pipeline("sage", spacing=0.3)
+
+
 @pytest.mark.parametrize(
     "kwargs, message",
     [
@@ -76,6 +93,7 @@ def test_settings_by_short_name_full_key_and_dict_agree():
         ({"max_num_iterations": 2.5}, r"setting 'registration.max_num_iterations': must be an integer"),
         ({"max_num_iterations": 0}, r"setting 'registration.max_num_iterations': must be >= 1"),
         ({"deskew": 1}, r"setting 'data.deskew': must be a bool"),
+        ({"theta0": 1.5}, r"setting 'dynamic_removal.theta0': must be in \[0, 1\], got 1.5"),
         ({"max_range": "80"}, r"setting 'data.max_range': must be a number or a bool, got str"),
         ({"max_range": True}, r"setting 'data.max_range': must be a number"),
         ({"max_points_per_voxel": 5}, r"setting 'mapping.max_points_per_voxel': does not apply"),

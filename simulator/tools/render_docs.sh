@@ -11,7 +11,7 @@ trap 'rm -rf "$tmp"' EXIT
 render() {  # preset sequence frame
     "$build/simulator/sage_icp_sim" --preset "$1" --out "$tmp/$1" --seed 1 \
         --trajectory "$data/kitti/poses/$2.txt" --first "$3" --frames 1 > /dev/null
-    python3 "$root/simulator/tools/render_scan.py" "$tmp/$1" 0 "$root/docs/simulator_$1.png" \
+    "${PYTHON:-/usr/bin/python3}" "$root/simulator/tools/render_scan.py" "$tmp/$1" 0 "$root/docs/simulator_$1.png" \
         --title "$1 preset, kitti $2 trajectory frame $3, 64 x 2048, seed 1"
 }
 mkdir -p "$root/docs"

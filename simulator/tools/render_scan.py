@@ -6,14 +6,13 @@
 Top: a bird's-eye view (+-60 m around the sensor, points sorted by height so roofs stay on top).
 Middle: the range image (azimuth x elevation). Bottom: a legend with each class's share of the
 points. Colours are SemanticKITTI's palette, except moving vehicles, which are drawn bright red so
-they stand out. Needs only the Python standard library (PNG through zlib).
+they stand out. Needs numpy and matplotlib (Debian: python3-numpy python3-matplotlib).
 """
 import argparse
-import math
 import os
-import struct
 import sys
-import zlib
+
+import numpy as np
 
 # SemanticKITTI colours (RGB). Moving vehicles: red, to tell them from parked ones.
 COLOURS = {
@@ -31,78 +30,93 @@ NAMES = {
     259: "moving-other-vehicle",
 }
 
-# A 5x7 bitmap font for the legend: each glyph is 7 rows of 5 bits.
-FONT = {
-    "a": "00000 00000 01110 00001 01111 10001 01111", "b": "10000 10000 10110 11001 10001 10001 11110",
-    "c": "00000 00000 01110 10000 10000 10001 01110", "d": "00001 00001 01101 10011 10001 10001 01111",
-    "e": "00000 00000 01110 10001 11111 10000 01110", "f": "00110 01001 01000 11100 01000 01000 01000",
-    "g": "00000 01111 10001 10001 01111 00001 01110", "h": "10000 10000 10110 11001 10001 10001 10001",
-    "i": "00100 00000 01100 00100 00100 00100 01110", "j": "00010 00000 00110 00010 00010 10010 01100",
-    "k": "10000 10000 10010 10100 11000 10100 10010", "l": "01100 00100 00100 00100 00100 00100 01110",
-    "m": "00000 00000 11010 10101 10101 10001 10001", "n": "00000 00000 10110 11001 10001 10001 10001",
-    "o": "00000 00000 01110 10001 10001 10001 01110", "p": "00000 00000 11110 10001 11110 10000 10000",
-    "q": "00000 00000 01101 10011 01111 00001 00001", "r": "00000 00000 10110 11001 10000 10000 10000",
-    "s": "00000 00000 01110 10000 01110 00001 11110", "t": "01000 01000 11100 01000 01000 01001 00110",
-    "u": "00000 00000 10001 10001 10001 10011 01101", "v": "00000 00000 10001 10001 10001 01010 00100",
-    "w": "00000 00000 10001 10001 10101 10101 01010", "x": "00000 00000 10001 01010 00100 01010 10001",
-    "y": "00000 00000 10001 10001 01111 00001 01110", "z": "00000 00000 11111 00010 00100 01000 11111",
-    "0": "01110 10001 10011 10101 11001 10001 01110", "1": "00100 01100 00100 00100 00100 00100 01110",
-    "2": "01110 10001 00001 00010 00100 01000 11111", "3": "11111 00010 00100 00010 00001 10001 01110",
-    "4": "00010 00110 01010 10010 11111 00010 00010", "5": "11111 10000 11110 00001 00001 10001 01110",
-    "6": "00110 01000 10000 11110 10001 10001 01110", "7": "11111 00001 00010 00100 01000 01000 01000",
-    "8": "01110 10001 10001 01110 10001 10001 01110", "9": "01110 10001 10001 01111 00001 00010 01100",
-    "-": "00000 00000 00000 11111 00000 00000 00000", ".": "00000 00000 00000 00000 00000 01100 01100",
-    "%": "11000 11001 00010 00100 01000 10011 00011", " ": "00000 00000 00000 00000 00000 00000 00000",
-    ":": "00000 01100 01100 00000 01100 01100 00000", "/": "00000 00001 00010 00100 01000 10000 00000",
-    "x": "00000 00000 10001 01010 00100 01010 10001", "(": "00010 00100 01000 01000 01000 00100 00010",
-    ")": "01000 00100 00010 00010 00010 00100 01000", ",": "00000 00000 00000 00000 01100 00100 01000",
-}
+BACKGROUND = (18, 18, 22)
+UNKNOWN = (128, 128, 128)
+# The simulator's HDL-64E beams (sensor.hpp) [deg]: 32 from +2 deg down to -8.491 deg, then 32
+# more, 1.5 upper steps lower, down to -24.9 deg.
+_UPPER = (-8.491 - 2.0) / 31.0
+_SPLIT = -8.491 + 1.5 * _UPPER
+BEAMS = np.array([2.0 + i * _UPPER for i in range(32)] +
+                 [_SPLIT + i * (-24.9 - _SPLIT) / 31.0 for i in range(32)])
 
 
-class Canvas:
-    def __init__(self, width, height, background=(18, 18, 22)):
-        self.w, self.h = width, height
-        self.px = bytearray(bytes(background) * (width * height))
-
-    def put(self, x, y, rgb):
-        if 0 <= x < self.w and 0 <= y < self.h:
-            i = 3 * (y * self.w + x)
-            self.px[i:i + 3] = bytes(rgb)
-
-    def rect(self, x0, y0, x1, y1, rgb):
-        for y in range(max(0, y0), min(self.h, y1)):
-            i = 3 * (y * self.w + max(0, x0))
-            n = min(self.w, x1) - max(0, x0)
-            if n > 0:
-                self.px[i:i + 3 * n] = bytes(rgb) * n
-
-    def text(self, x, y, s, rgb=(230, 230, 230), scale=2):
-        for ch in s.lower():
-            rows = FONT.get(ch, FONT[" "]).split()
-            for r, bits in enumerate(rows):
-                for c, b in enumerate(bits):
-                    if b == "1":
-                        self.rect(x + c * scale, y + r * scale, x + (c + 1) * scale, y + (r + 1) * scale, rgb)
-            x += 6 * scale
-
-    def save(self, path):
-        raw = b"".join(b"\x00" + bytes(self.px[3 * y * self.w:3 * (y + 1) * self.w]) for y in range(self.h))
-        def chunk(tag, data):
-            return struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF)
-        png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", self.w, self.h, 8, 2, 0, 0, 0))
-        png += chunk(b"IDAT", zlib.compress(raw, 9)) + chunk(b"IEND", b"")
-        with open(path, "wb") as f:
-            f.write(png)
+def rgb(labels):
+    """(N, 3) colours in [0, 1] of SemanticKITTI class ids."""
+    ids, inverse = np.unique(labels, return_inverse=True)
+    table = np.array([COLOURS.get(int(i), UNKNOWN) for i in ids], float).reshape(-1, 3) / 255.0
+    return table[inverse]
 
 
-def load(seq, frame, labels_dir):
-    name = "%06d" % frame
-    with open(os.path.join(seq, "velodyne", name + ".bin"), "rb") as f:
-        data = f.read()
-    with open(os.path.join(seq, labels_dir, name + ".label"), "rb") as f:
-        labels = struct.unpack("<%dI" % (len(data) // 16), f.read())
-    pts = struct.iter_unpack("<4f", data)
-    return list(pts), [l & 0xFFFF for l in labels]
+def read_scan(bin_file, label_file):
+    """(N, 4) float32 points and (N,) class ids (the low 16 bits of each label word)."""
+    points = np.fromfile(bin_file, dtype="<f4").reshape(-1, 4)
+    labels = np.fromfile(label_file, dtype="<u4")
+    if len(labels) != len(points):
+        raise ValueError("%s: %d labels for the %d points of %s"
+                         % (label_file, len(labels), len(points), bin_file))
+    return points, labels & 0xFFFF
+
+
+def figure(width_px, height_px):
+    import matplotlib
+
+    matplotlib.use("Agg")  # no display needed
+    import matplotlib.pyplot as plt
+
+    fig = plt.figure(figsize=(width_px / 100.0, height_px / 100.0), dpi=100)
+    fig.patch.set_facecolor(np.array(BACKGROUND) / 255.0)
+    return plt, fig
+
+
+def bird_eye(ax, points, labels, half, title=""):
+    """x forward up, y left left, low points first; the sensor as a white square."""
+    order = np.argsort(points[:, 2], kind="stable")
+    ax.scatter(-points[order, 1], points[order, 0], s=0.6, c=rgb(labels[order]), marker="s",
+               linewidths=0)
+    ax.plot([0], [0], "s", color="white", ms=4)
+    ax.set_xlim(-half, half)
+    ax.set_ylim(-half, half)
+    ax.set_aspect("equal")
+    ax.set_facecolor(np.array(BACKGROUND) / 255.0)
+    ax.set_xticks([])
+    ax.set_yticks([])
+    for spine in ax.spines.values():
+        spine.set_visible(False)
+    if title:
+        ax.set_title(title, color="0.9", loc="left", fontsize=11, family="monospace")
+
+
+def legend(ax, labels, columns, shares=True):
+    """One swatch per class present (by share, or by id), with its name and share."""
+    from matplotlib.patches import Rectangle
+
+    ax.set_axis_off()
+    ids, counts = np.unique(labels, return_counts=True)
+    order = np.argsort(-counts, kind="stable") if shares else np.arange(len(ids))
+    rows = max(1, (len(ids) + columns - 1) // columns)
+    for k, i in enumerate(order):
+        col, row = k % columns, k // columns
+        x, y = col / columns, 1.0 - (row + 0.5) / max(rows, 4)
+        ax.add_patch(Rectangle((x + 0.005, y - 0.06), 0.015, 0.12, transform=ax.transAxes,
+                               color=np.array(COLOURS.get(int(ids[i]), UNKNOWN)) / 255.0))
+        text = NAMES.get(int(ids[i]), str(ids[i]))
+        if shares:
+            text += " %.1f%%" % (100.0 * counts[i] / len(labels))
+        ax.text(x + 0.025, y, text, transform=ax.transAxes, va="center", color="0.9",
+                fontsize=10, family="monospace")
+
+
+def range_image(points, labels, width):
+    """(64, width, 3) colours: azimuth rear-left-front-right-rear by beam (nearest elevation)."""
+    image = np.zeros((64, width, 3))
+    x, y, z = points[:, 0], points[:, 1], points[:, 2]
+    az = np.arctan2(y, x)
+    el = np.degrees(np.arctan2(z, np.hypot(x, y)))
+    column = ((np.pi - az) / (2 * np.pi) * width).astype(int) % width
+    beam = np.argmin(np.abs(BEAMS[None, :] - el[:, None]), axis=1)
+    keep = (el > -25.5) & (el < 2.5)
+    image[beam[keep], column[keep]] = rgb(labels[keep])
+    return image
 
 
 def main():
@@ -113,51 +127,31 @@ def main():
     ap.add_argument("--labels", default="labels")
     ap.add_argument("--title", default="")
     args = ap.parse_args()
-    pts, labels = load(args.sequence, args.frame, args.labels)
+    name = "%06d" % args.frame
+    try:
+        points, labels = read_scan(os.path.join(args.sequence, "velodyne", name + ".bin"),
+                                   os.path.join(args.sequence, args.labels, name + ".label"))
+    except (OSError, ValueError) as e:
+        print("render_scan.py: %s" % e, file=sys.stderr)
+        return 1
 
     width, half = 1024, 60.0
-    scale = width / (2 * half)
     img_h, legend_h, title_h = 192, 150, 30
-    canvas = Canvas(width, title_h + width + img_h + legend_h)
-    canvas.text(8, 8, args.title or ("%s frame %d, %d points" % (os.path.basename(args.sequence.rstrip("/")), args.frame, len(pts))))
-    # Bird's-eye view: x forward is up, y left is left; low points first.
-    order = sorted(range(len(pts)), key=lambda i: pts[i][2])
-    top = title_h
-    for i in order:
-        x, y, z, _ = pts[i]
-        u, v = int(width / 2 - y * scale), int(top + width / 2 - x * scale)
-        if top <= v < top + width:
-            rgb = COLOURS.get(labels[i], (128, 128, 128))
-            canvas.put(u, v, rgb)
-            canvas.put(u + 1, v, rgb)
-            canvas.put(u, v + 1, rgb)
-            canvas.put(u + 1, v + 1, rgb)
-    canvas.rect(width // 2 - 3, top + width // 2 - 3, width // 2 + 3, top + width // 2 + 3, (255, 255, 255))
-    # Range image: azimuth (rear-left-front-right-rear) by beam, 3 px a beam. Beams as the
-    # simulator's HDL-64E layout (sensor.hpp): 32 from +2 deg 0.338 deg apart, 32 more 0.513 apart.
-    y0 = top + width
-    canvas.rect(0, y0, width, y0 + img_h, (0, 0, 0))
-    upper = (-8.491 - 2.0) / 31.0
-    split = -8.491 + 1.5 * upper
-    beams = [2.0 + i * upper for i in range(32)] + [split + i * (-24.9 - split) / 31.0 for i in range(32)]
-    for (x, y, z, _), lab in zip(pts, labels):
-        az = math.atan2(y, x)
-        el = math.degrees(math.atan2(z, math.hypot(x, y)))
-        c = int((math.pi - az) / (2 * math.pi) * width) % width
-        r = min(range(64), key=lambda b: abs(beams[b] - el)) if -25.5 < el < 2.5 else -1
-        if 0 <= r < 64:
-            canvas.rect(c, y0 + 3 * r, c + 1, y0 + 3 * r + 3, COLOURS.get(lab, (128, 128, 128)))
-    # Legend with the share of each class.
-    counts = {}
-    for lab in labels:
-        counts[lab] = counts.get(lab, 0) + 1
-    y1 = y0 + img_h + 10
-    for k, lab in enumerate(sorted(counts, key=lambda l: -counts[l])):
-        col, row = k % 4, k // 4
-        x, y = 10 + col * 254, y1 + row * 26
-        canvas.rect(x, y, x + 16, y + 16, COLOURS.get(lab, (128, 128, 128)))
-        canvas.text(x + 22, y + 1, "%s %.1f%%" % (NAMES.get(lab, str(lab)), 100.0 * counts[lab] / len(labels)))
-    canvas.save(args.out)
+    height = title_h + width + img_h + legend_h
+    plt, fig = figure(width, height)
+    title = args.title or ("%s frame %d, %d points"
+                           % (os.path.basename(args.sequence.rstrip("/")), args.frame, len(points)))
+    fig.text(8 / width, 1 - 8 / height, title, color="0.9", va="top", fontsize=12,
+             family="monospace")
+    bird_eye(fig.add_axes([0, (img_h + legend_h) / height, 1, width / height]), points, labels,
+             half)
+    ax = fig.add_axes([0, legend_h / height, 1, img_h / height])
+    ax.imshow(range_image(points, labels, width), aspect="auto", interpolation="nearest")
+    ax.set_axis_off()
+    legend(fig.add_axes([0.01, 0, 0.98, (legend_h - 10) / height]), labels, columns=4)
+    fig.savefig(args.out, dpi=100, facecolor=fig.get_facecolor())
+    plt.close(fig)
+    return 0
 
 
 if __name__ == "__main__":

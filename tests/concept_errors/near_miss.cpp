@@ -20,8 +20,12 @@ struct Association : NearestNeighbor {
         return NearestNeighbor::find(map, p, l, d, c);
     }
 };
-using Pipeline =
-    SageICP<Eigen::Vector3d, IgnoreLabels, UniformVoxelDownsample, Association, VoxelHashMap>;
+using Pipeline = SageICP<Eigen::Vector3d,
+                         IgnoreLabels,
+                         UniformVoxelDownsample,
+                         Association,
+                         VoxelHashMap,
+                         KeepAllPoints>;
 #elif NEAR_MISS == 2
 // Declares that it takes threads, but its apply() has no threads argument.
 struct Downsample {
@@ -33,15 +37,40 @@ struct Downsample {
         out = in;
     }
 };
-using Pipeline = SageICP<Eigen::Vector3d, IgnoreLabels, Downsample, NearestNeighbor, VoxelHashMap>;
+using Pipeline = SageICP<Eigen::Vector3d,
+                         IgnoreLabels,
+                         Downsample,
+                         NearestNeighbor,
+                         VoxelHashMap,
+                         KeepAllPoints>;
 #elif NEAR_MISS == 3
 // A map without clear().
 struct Map : VoxelHashMap {
     using VoxelHashMap::VoxelHashMap;
     void clear() = delete;
 };
-using Pipeline =
-    SageICP<Eigen::Vector3d, IgnoreLabels, UniformVoxelDownsample, NearestNeighbor, Map>;
+using Pipeline = SageICP<Eigen::Vector3d,
+                         IgnoreLabels,
+                         UniformVoxelDownsample,
+                         NearestNeighbor,
+                         Map,
+                         KeepAllPoints>;
+#elif NEAR_MISS == 4
+// A dynamic-removal stage built like the other policies, from its Setting alone: the pipeline
+// constructs it with its max_range too (to validate radii against it).
+struct Dynamic {
+    struct Setting {};
+    explicit Dynamic(const Setting &) {}
+    template <class Labels>
+    void apply(
+        LabelledCloud &, const Labels &, const Eigen::Isometry3d &, int, DynamicRemovalResult &) {}
+};
+using Pipeline = SageICP<Eigen::Vector3d,
+                         IgnoreLabels,
+                         UniformVoxelDownsample,
+                         NearestNeighbor,
+                         VoxelHashMap,
+                         Dynamic>;
 #endif
 
 static_assert(sizeof(Pipeline) > 0);

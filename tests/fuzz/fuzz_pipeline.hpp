@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "fuzz_support.hpp"
-#include "sage_icp/pipeline.hpp"
+#include "sage_icp/sage_icp.hpp"
 
 namespace sage_icp::fuzz {
 

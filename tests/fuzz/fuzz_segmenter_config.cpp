@@ -1,5 +1,6 @@
 // libFuzzer harness for onnx::loadSegmenterConfig, the reader of examples/onnx_segmenter's
-// model/config.txt (header-only, no OpenCV: only the parser is fuzzed, not the network).
+// model/config.yaml (header-only over yaml-cpp, no OpenCV: only the parser is fuzzed, not the
+// network).
 // Properties: the only failure is a std::runtime_error whose message starts with
 // "segmenter config <file>"; an accepted config satisfies what the reader promises (positive
 // image size and k, odd positive window, fov_up > fov_down, finite values, std > 0, at least one
@@ -11,6 +12,8 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+
+#include <yaml-cpp/yaml.h>
 
 #include "fuzz_support.hpp"
 #include "sage_icp_onnx/segmenter_config.hpp"
@@ -38,28 +41,44 @@ std::string number(const char *format, double value) {
     return buffer;
 }
 
-/// The config as a config file: doubles to 17 and floats to 9 significant digits (both exact).
+/// The config as a config file: doubles to 17 and floats to 9 significant digits (both exact);
+/// the model path double-quoted with \\x escapes, since a fuzzed name may hold any character.
 std::string write(const SegmenterConfig &c) {
-    std::string s = "model " + c.model_file.string() + "\n";
-    s += "height " + std::to_string(c.projection.height) + "\n";
-    s += "width " + std::to_string(c.projection.width) + "\n";
-    s += "fov_up_deg " + number("%.17g", c.projection.fov_up_deg) + "\n";
-    s += "fov_down_deg " + number("%.17g", c.projection.fov_down_deg) + "\n";
-    s += "mean";
-    for (float x : c.mean) s += " " + number("%.9g", x);
-    s += "\nstd";
-    for (float x : c.std) s += " " + number("%.9g", x);
-    s += "\nlearning_map_inv";
-    for (std::uint32_t id : c.class_to_id) s += " " + std::to_string(id);
-    if (!c.id_to_class.empty()) {
-        s += "\nlearning_map";
-        for (const auto &[id, k] : c.id_to_class) {
-            s += " " + std::to_string(id) + ":" + std::to_string(k);
-        }
+    std::string path;
+    for (const unsigned char ch : c.model_file.string()) {
+        char escaped[8];
+        std::snprintf(escaped, sizeof(escaped), "\\x%02x", ch);
+        // Bytes >= 0x80 pass through as they came in (\x would re-encode them as UTF-8).
+        const bool plain = ch >= 0x80 || (ch >= 0x20 && ch != 0x7f && ch != '"' && ch != '\\');
+        path += plain ? std::string(1, static_cast<char>(ch)) : std::string(escaped);
     }
-    s += "\nknn_window " + std::to_string(c.back_projection.window) + "\n";
-    s += "knn_k " + std::to_string(c.back_projection.k) + "\n";
-    s += "knn_cutoff_m " + number("%.17g", c.back_projection.cutoff) + "\n";
+    std::string s = "model: \"" + path + "\"\n";
+    s += "height: " + std::to_string(c.projection.height) + "\n";
+    s += "width: " + std::to_string(c.projection.width) + "\n";
+    s += "fov_up_deg: " + number("%.17g", c.projection.fov_up_deg) + "\n";
+    s += "fov_down_deg: " + number("%.17g", c.projection.fov_down_deg) + "\n";
+    const auto list = [&](const char *key, const auto &values, const char *format) {
+        s += std::string(key) + ": [";
+        for (std::size_t k = 0; k < values.size(); ++k) {
+            s += (k ? ", " : "") + number(format, static_cast<double>(values[k]));
+        }
+        s += "]\n";
+    };
+    list("mean", c.mean, "%.9g");
+    list("std", c.std, "%.9g");
+    list("learning_map_inv", c.class_to_id, "%.0f");
+    if (!c.id_to_class.empty()) {
+        s += "learning_map: {";
+        bool first = true;
+        for (const auto &[id, k] : c.id_to_class) {
+            s += (first ? "" : ", ") + std::to_string(id) + ": " + std::to_string(k);
+            first = false;
+        }
+        s += "}\n";
+    }
+    s += "knn_window: " + std::to_string(c.back_projection.window) + "\n";
+    s += "knn_k: " + std::to_string(c.back_projection.k) + "\n";
+    s += "knn_cutoff_m: " + number("%.17g", c.back_projection.cutoff) + "\n";
     return s;
 }
 
@@ -100,18 +119,21 @@ void checkAccepted(const SegmenterConfig &c) {
     if (!c.model_file.is_absolute()) finding("the model path is not resolved to an absolute one");
 }
 
-/// Whether a learning_map_inv / learning_map line of `text` has a '-' in a value: a negative id
+/// Whether the document's learning_map_inv or learning_map has an id with a '-': a negative id
 /// does not parse as an unsigned SemanticKITTI id and must be refused, not wrapped to 2^32 - n.
-bool hasNegativeId(const std::uint8_t *data, std::size_t size) {
-    std::istringstream text(std::string(reinterpret_cast<const char *>(data), size));
-    std::string line;
-    while (std::getline(text, line)) {
-        if (const auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
-        std::istringstream words(line);
-        std::string key;
-        if ((words >> key) && (key == "learning_map_inv" || key == "learning_map") &&
-            line.find('-') != std::string::npos) {
-            return true;
+/// (Read with yaml-cpp, as the reader does: only called for a document it accepted.)
+bool hasNegativeId(const fs::path &file) {
+    const YAML::Node root = YAML::LoadFile(file.string());
+    for (const auto &kv : root) {
+        const std::string key = kv.first.Scalar();
+        if (key == "learning_map_inv") {
+            for (const auto &id : kv.second) {
+                if (id.Scalar().find('-') != std::string::npos) return true;
+            }
+        } else if (key == "learning_map") {
+            for (const auto &entry : kv.second) {
+                if (entry.first.Scalar().find('-') != std::string::npos) return true;
+            }
         }
     }
     return false;
@@ -127,14 +149,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t *data, std::size_t size
         fuzz::removeAtExit(p);
         return p;
     }();
-    const fs::path file = dir / "config.txt";
-    const fs::path copy = dir / "written.txt";
+    const fs::path file = dir / "config.yaml";
+    const fs::path copy = dir / "written.yaml";
     fuzz::writeFile(file, data, size);
 
     SegmenterConfig config;
     if (!readsOrRejects(file, config)) return 0;
     checkAccepted(config);
-    if (hasNegativeId(data, size)) fuzz::finding("accepted a negative id (wrapped to unsigned)");
+    if (hasNegativeId(file)) fuzz::finding("accepted a negative id (wrapped to unsigned)");
 
     const std::string text = write(config);
     fuzz::writeFile(copy, text.data(), text.size());

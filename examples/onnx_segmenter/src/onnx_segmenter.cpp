@@ -144,7 +144,7 @@ std::unique_ptr<OnnxSegmenter> loadOnnxSegmenter(const std::filesystem::path &mo
         throw std::runtime_error("loadOnnxSegmenter: model directory " + model_dir.string() +
                                  " not found");
     }
-    return std::make_unique<OnnxSegmenter>(loadSegmenterConfig(model_dir / "config.txt"));
+    return std::make_unique<OnnxSegmenter>(loadSegmenterConfig(model_dir / "config.yaml"));
 }
 
 }  // namespace sage_icp::onnx

@@ -48,7 +48,7 @@ class OnnxSegmenter : public Segmenter {
     std::unique_ptr<Impl> impl_;
 };
 
-/// MODEL_DIR/config.txt -> a ready segmenter (what `sage_icp_kitti --labels onnx:MODEL_DIR` uses).
+/// MODEL_DIR/config.yaml -> a ready segmenter (what `sage_icp_kitti --labels onnx:MODEL_DIR` uses).
 std::unique_ptr<OnnxSegmenter> loadOnnxSegmenter(const std::filesystem::path &model_dir);
 
 }  // namespace sage_icp::onnx

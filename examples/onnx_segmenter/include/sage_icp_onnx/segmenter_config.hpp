@@ -1,17 +1,20 @@
-// The model directory's config.txt: what the network expects and what its outputs mean.
+// The model directory's config.yaml: what the network expects and what its outputs mean.
 //
 //   # comment
-//   model model.onnx                  (relative to the config's directory)
-//   height 64                         width 512
-//   fov_up_deg 3.0                    fov_down_deg -25.0
-//   mean R X Y Z REM                  std R X Y Z REM      (per-channel input normalisation)
-//   learning_map_inv 10 18 ...        (class index -> SemanticKITTI id; one per network output)
-//   learning_map 10:0 252:0 ...       (SemanticKITTI id -> class index, for evaluation; optional)
-//   knn_window 5  knn_k 5  knn_cutoff_m 1.0                (optional back-projection settings)
+//   model: model.onnx                 (relative to the config's directory)
+//   height: 64                        width: 512
+//   fov_up_deg: 3.0                   fov_down_deg: -25.0
+//   mean: [R, X, Y, Z, REM]           std: [R, X, Y, Z, REM]  (per-channel input normalisation)
+//   learning_map_inv: [10, 18, ...]   (class index -> SemanticKITTI id; one per network output)
+//   learning_map: {10: 0, 252: 0, ...} (SemanticKITTI id -> class index, for evaluation; optional)
+//   knn_window: 5  knn_k: 5  knn_cutoff_m: 1.0             (optional back-projection settings)
 //
-// One key per line. Unknown keys, repeated keys, missing required keys and values that do not
-// parse are errors that name the file, the line and the key.
+// A YAML map (yaml-cpp), one key per entry. Unknown keys, repeated keys or ids, missing required
+// keys, malformed YAML and values that do not parse are errors that name the file, the line and
+// the key: "segmenter config <file>:<line>: <problem>".
 #pragma once
+
+#include <yaml-cpp/yaml.h>
 
 #include <array>
 #include <cstdint>
@@ -47,6 +50,10 @@ namespace detail {
                              (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " + what);
 }
 
+inline int lineOf(const YAML::Mark &mark) {
+    return mark.line >= 0 ? mark.line + 1 : 0;
+}
+
 template <class T>
 T parseValue(const std::string &token,
              const std::filesystem::path &file,
@@ -62,73 +69,91 @@ T parseValue(const std::string &token,
     }
     return value;
 }
+
+/// One plain value of `key`.
+template <class T>
+T scalar(const YAML::Node &node,
+         const std::filesystem::path &file,
+         int line,
+         const std::string &key) {
+    if (!node.IsScalar()) configError(file, line, "'" + key + "' needs one value");
+    return parseValue<T>(node.Scalar(), file, lineOf(node.Mark()), key);
+}
+
+/// A list of `key`: exactly `count` values, or at least one when count is 0.
+template <class T>
+std::vector<T> list(const YAML::Node &node,
+                    const std::filesystem::path &file,
+                    int line,
+                    const std::string &key,
+                    std::size_t count = 0) {
+    if (!node.IsSequence()) configError(file, line, "'" + key + "' needs a list [a, b, ...]");
+    std::vector<T> out;
+    for (const YAML::Node &v : node) out.push_back(scalar<T>(v, file, line, key));
+    if (count > 0 && out.size() != count) {
+        configError(file, line,
+                    "'" + key + "' needs " + std::to_string(count) + " value(s), got " +
+                        std::to_string(out.size()));
+    }
+    if (out.empty()) configError(file, line, "'" + key + "' needs at least one value");
+    return out;
+}
 }  // namespace detail
 
 inline SegmenterConfig loadSegmenterConfig(const std::filesystem::path &file) {
     using detail::configError;
-    using detail::parseValue;
     std::ifstream in(file);
     if (!in) configError(file, 0, "cannot open the file (missing?)");
+    std::stringstream text;
+    text << in.rdbuf();
+    YAML::Node root;
+    try {
+        root = YAML::Load(text.str());
+    } catch (const YAML::Exception &e) {
+        configError(file, detail::lineOf(e.mark), "malformed YAML: " + e.msg);
+    }
+    if (!root.IsMap()) configError(file, 0, "not a map of keys (model:, height:, ...)");
     SegmenterConfig c;
     std::set<std::string> seen;
     const std::set<std::string> required = {"model",        "height", "width", "fov_up_deg",
                                             "fov_down_deg", "mean",   "std",   "learning_map_inv"};
-    std::string text;
-    for (int line = 1; std::getline(in, text); ++line) {
-        if (const auto hash = text.find('#'); hash != std::string::npos) text.resize(hash);
-        std::istringstream words(text);
-        std::string key, w;
-        if (!(words >> key)) continue;
-        std::vector<std::string> v;
-        while (words >> w) v.push_back(w);
+    for (const auto &kv : root) {
+        const int line = detail::lineOf(kv.first.Mark());
+        if (!kv.first.IsScalar()) configError(file, line, "a key must be a name");
+        const std::string key = kv.first.Scalar();
+        const YAML::Node &v = kv.second;
         if (!seen.insert(key).second) configError(file, line, "'" + key + "' given twice");
-        const auto need = [&](std::size_t count) {
-            if (v.size() != count) {
-                configError(file, line,
-                            "'" + key + "' needs " + std::to_string(count) + " value(s), got " +
-                                std::to_string(v.size()));
-            }
-        };
         if (key == "model") {
-            need(1);
-            c.model_file = file.parent_path() / v[0];
+            if (!v.IsScalar()) configError(file, line, "'model' needs one file name");
+            c.model_file = file.parent_path() / v.Scalar();
         } else if (key == "height" || key == "width" || key == "knn_window" || key == "knn_k") {
-            need(1);
-            const int x = parseValue<int>(v[0], file, line, key);
+            const int x = detail::scalar<int>(v, file, line, key);
             if (x <= 0) configError(file, line, "'" + key + "' must be > 0");
             if (key == "height") c.projection.height = x;
             if (key == "width") c.projection.width = x;
             if (key == "knn_window") c.back_projection.window = x;
             if (key == "knn_k") c.back_projection.k = x;
         } else if (key == "fov_up_deg" || key == "fov_down_deg" || key == "knn_cutoff_m") {
-            need(1);
-            const double x = parseValue<double>(v[0], file, line, key);
+            const double x = detail::scalar<double>(v, file, line, key);
             (key == "fov_up_deg"     ? c.projection.fov_up_deg
              : key == "fov_down_deg" ? c.projection.fov_down_deg
                                      : c.back_projection.cutoff) = x;
         } else if (key == "mean" || key == "std") {
-            need(kNumChannels);
-            for (int k = 0; k < kNumChannels; ++k) {
-                const float x = parseValue<float>(v[static_cast<std::size_t>(k)], file, line, key);
-                if (key == "std" && !(x > 0.0f)) configError(file, line, "'std' must be > 0");
-                (key == "mean" ? c.mean : c.std)[static_cast<std::size_t>(k)] = x;
+            const auto x = detail::list<float>(v, file, line, key, kNumChannels);
+            for (std::size_t k = 0; k < x.size(); ++k) {
+                if (key == "std" && !(x[k] > 0.0f)) configError(file, line, "'std' must be > 0");
+                (key == "mean" ? c.mean : c.std)[k] = x[k];
             }
         } else if (key == "learning_map_inv") {
-            if (v.empty()) configError(file, line, "'learning_map_inv' needs at least one id");
-            for (const auto &t : v) {
-                c.class_to_id.push_back(parseValue<std::uint32_t>(t, file, line, key));
-            }
+            c.class_to_id = detail::list<std::uint32_t>(v, file, line, key);
         } else if (key == "learning_map") {
-            for (const auto &t : v) {
-                const auto colon = t.find(':');
-                if (colon == std::string::npos) {
-                    configError(file, line, "'learning_map' entries are ID:CLASS, got '" + t + "'");
-                }
-                const auto id = parseValue<std::uint32_t>(t.substr(0, colon), file, line, key);
-                const int k = parseValue<int>(t.substr(colon + 1), file, line, key);
+            if (!v.IsMap()) configError(file, line, "'learning_map' needs a map {ID: CLASS, ...}");
+            for (const auto &entry : v) {
+                const auto id = detail::scalar<std::uint32_t>(entry.first, file, line, key);
+                const int k = detail::scalar<int>(entry.second, file, line, key);
                 // A repeated id would silently overwrite the first entry: refuse it.
                 if (!c.id_to_class.emplace(id, k).second) {
-                    configError(file, line,
+                    configError(file, detail::lineOf(entry.first.Mark()),
                                 "'learning_map' lists id " + std::to_string(id) + " twice");
                 }
             }
