@@ -1,6 +1,7 @@
 // Configuration files (examples/tool_support/yaml_config.hpp) against the settings table: every
-// preset written as YAML reads back to the same settings and, for kiss and sage, the same poses;
-// each module's keys exist exactly where the module is.
+// preset written as YAML reads back to the same settings (every key, names and lists included)
+// and, for kiss and sage, the same poses; each module's keys exist exactly where the module is;
+// names, lists and KISS-ICP's out_dir are read, and bad ones refused naming the line and key.
 #ifdef SAGE_ICP_HAVE_YAML_CONFIG
 #include <Eigen/Geometry>
 #include <filesystem>
@@ -30,8 +31,9 @@ std::vector<std::pair<std::string, SettingValue>> allSettings(const Config &conf
     return out;
 }
 
-/// Changes every setting `config` has (bools flipped, numbers moved), bounds ignored: a file
-/// that sets every key must undo all of it.
+/// Changes every setting `config` has (bools flipped, numbers moved, an enumeration to its next
+/// name, a list emptied or given an element), bounds ignored: a file that sets every key must undo
+/// all of it.
 template <class Config>
 void perturb(Config &config) {
     sage_icp::forEachSetting(config, [](const sage_icp::SettingInfo &, auto *field) {
@@ -39,10 +41,31 @@ void perturb(Config &config) {
         using T = std::remove_pointer_t<decltype(field)>;
         if constexpr (std::is_same_v<T, bool>) {
             *field = !*field;
+        } else if constexpr (std::is_enum_v<T>) {
+            const auto &names = settingNames(T{});
+            std::size_t at = 0;
+            while (names[at].value != *field) ++at;
+            *field = names[(at + 1) % std::size(names)].value;
+        } else if constexpr (sage_icp::detail::IsIntegerList<T>::value) {
+            if (field->empty()) {
+                field->push_back(1);
+            } else {
+                field->clear();
+            }
         } else {
             *field = *field + 1;
         }
     });
+}
+
+/// What `yaml` reads to (the file is written to `dir`), or the ConfigFileError's message.
+sage_icp::tools::ConfigFile readYaml(const fs::path &dir, const std::string &yaml) {
+    const fs::path file = dir / "config.yaml";
+    sage_icp::test::writeBytes(file, yaml);
+    return sage_icp::tools::readConfigFile(file);
+}
+std::string readError(const fs::path &dir, const std::string &yaml) {
+    return sage_icp::test::errorOf<sage_icp::tools::ConfigFileError>([&] { readYaml(dir, yaml); });
 }
 
 /// Poses of `frames` frames through the synthetic scene.
@@ -81,7 +104,14 @@ TEST_CASE("every preset dumped as YAML reads back to the same settings", "[tools
         sage_icp::visitConfiguration<LabelledPoint>(name, {}, [&](auto &preset) {
             auto config = preset.config();
             perturb(config);
-            REQUIRE(allSettings(config) != allSettings(preset.config()));
+            // Every key is changed, so one the dump lacks keeps its perturbed value below.
+            const auto preset_settings = allSettings(preset.config());
+            const auto perturbed = allSettings(config);
+            REQUIRE(perturbed.size() == preset_settings.size());
+            for (std::size_t k = 0; k < perturbed.size(); ++k) {
+                INFO(perturbed[k].first);
+                CHECK(perturbed[k] != preset_settings[k]);
+            }
             sage_icp::tools::applyConfigFile(read, name, config);
             CHECK(allSettings(config) == allSettings(preset.config()));
             if (name == "kiss" || name == "sage") {
@@ -113,6 +143,18 @@ TEST_CASE("each module's section exists exactly in the compositions with the mod
     CHECK_FALSE(has("sage", "point_to_plane.min_points"));
     CHECK(has("sage", "adaptive_map.n2"));
     CHECK_FALSE(has("sage-no-avm", "adaptive_map.n2"));
+    CHECK(has("sage", "adaptive_map.prune_by"));
+    CHECK_FALSE(has("sage-no-avm", "adaptive_map.prune_by"));
+    CHECK_FALSE(has("kiss", "adaptive_map.prune_by"));
+    CHECK(has("kiss", "registration.kernel"));
+    CHECK(has("sage", "registration.kernel"));
+    CHECK(has("sage", "labels.unassigned"));
+    CHECK_FALSE(has("kiss", "labels.unassigned"));
+    CHECK(has("sage-ground-plane", "point_to_plane.classes"));
+    CHECK(has("kiss-p2pl", "point_to_plane.classes"));
+    CHECK_FALSE(has("sage", "point_to_plane.classes"));
+    CHECK(has("sage", "dynamic_removal.rule"));
+    CHECK_FALSE(has("sage-no-rdi", "dynamic_removal.rule"));
     CHECK(has("sage-no-avm", "voxel_hash_map.spacing"));
     CHECK(has("sage", "dynamic_removal.theta0"));
     CHECK_FALSE(has("kiss", "dynamic_removal.theta0"));
@@ -132,5 +174,139 @@ TEST_CASE("forEachSetting visits every key of the table once, in order", "[tools
         for (const auto &info : sage_icp::settingKeys()) table.push_back(info.key);
         CHECK(visited == table);
     });
+}
+
+TEST_CASE("each key's SettingKind is what its field takes", "[tools][config][settings]") {
+    using sage_icp::SettingKind;
+    for (const std::string &name : sage_icp::configurationNames()) {
+        INFO(name);
+        sage_icp::visitConfiguration<LabelledPoint>(name, {}, [&](auto &preset) {
+            auto config = preset.config();
+            sage_icp::forEachSetting(config, [&](const sage_icp::SettingInfo &info, auto *field) {
+                INFO(info.key);
+                using T = std::remove_pointer_t<decltype(field)>;
+                const SettingKind expected = std::is_enum_v<T> ? SettingKind::kName
+                                             : sage_icp::detail::IsIntegerList<T>::value
+                                                 ? SettingKind::kIntegerList
+                                                 : SettingKind::kScalar;
+                CHECK(info.kind == expected);
+            });
+        });
+    }
+}
+
+TEST_CASE("a configuration file sets names and lists of label ids", "[tools][config]") {
+    sage_icp::test::TempDir tmp("config_file");
+    const auto file = readYaml(tmp.path,
+                               "configuration: sage-ground-plane\n"
+                               "registration:\n  kernel: sigma_third\n"
+                               "labels:\n  unassigned: \"unlabeled\"\n"
+                               "point_to_plane:\n  classes: [40, 48]\n"
+                               "adaptive_map.prune_by: first_point\n"
+                               "dynamic_removal:\n  rule: reference_count\n");
+    REQUIRE(file.settings.size() == 5);
+    CHECK(file.settings[0].value == SettingValue(std::string("sigma_third")));
+    CHECK(file.settings[0].line == 3);
+    CHECK(file.settings[2].value == SettingValue(std::vector<long long>{40, 48}));
+    using GroundPlane = sage_icp::SageGroundPlane<LabelledPoint>;
+    {
+        auto config = sage_icp::presetConfig<GroundPlane>("sage-ground-plane", {});
+        sage_icp::tools::applyConfigFile(file, "sage-ground-plane", config);
+        CHECK(config.pipeline.registration.kernel == sage_icp::KernelScale::kSigmaThird);
+        CHECK(config.labels.unassigned == sage_icp::SemanticKittiLabels::Unassigned::kUnlabeled);
+        CHECK(config.association.classes == std::vector<sage_icp::Label>{40, 48});
+        CHECK(config.map.prune_by == sage_icp::AdaptiveVoxelMap::PruneBy::kFirstPoint);
+        CHECK(config.dynamic_removal.rule ==
+              sage_icp::DynamicRemovalSetting::Rule::kReferenceCount);
+        // The dump writes them back as it read them.
+        const std::string yaml = sage_icp::tools::configYaml(config, "sage-ground-plane");
+        CHECK_THAT(yaml, Catch::Contains("  kernel: sigma_third  # ") &&
+                             Catch::Contains("  unassigned: unlabeled  # ") &&
+                             Catch::Contains("  classes: [40, 48]  # ") &&
+                             Catch::Contains("  prune_by: first_point  # ") &&
+                             Catch::Contains("  rule: reference_count  # "));
+    }
+    // A block sequence and an empty one (every point given a plane).
+    const auto block = readYaml(tmp.path, "point_to_plane:\n  classes:\n    - 44\n    - 49\n");
+    REQUIRE(block.settings.size() == 1);
+    CHECK(block.settings[0].value == SettingValue(std::vector<long long>{44, 49}));
+    const auto empty = readYaml(tmp.path, "point_to_plane.classes: []\n");
+    REQUIRE(empty.settings.size() == 1);
+    CHECK(empty.settings[0].value == SettingValue(std::vector<long long>{}));
+    {
+        auto config = sage_icp::presetConfig<GroundPlane>("sage-ground-plane", {});
+        REQUIRE_FALSE(config.association.classes.empty());
+        sage_icp::tools::applyConfigFile(empty, "sage-ground-plane", config);
+        CHECK(config.association.classes.empty());
+        CHECK_THAT(sage_icp::tools::configYaml(config, "sage-ground-plane"),
+                   Catch::Contains("  classes: []  # "));
+    }
+}
+
+TEST_CASE("a configuration file refuses bad names and lists naming the line and key",
+          "[tools][config]") {
+    sage_icp::test::TempDir tmp("config_file");
+    using Catch::Contains;
+    // Read-time errors: the text itself is not a value of the key's kind.
+    CHECK_THAT(readError(tmp.path, "data:\n  max_range: abc\n"),
+               Contains("config.yaml:2: setting 'data.max_range': must be a number or a bool, "
+                        "got 'abc'"));
+    CHECK_THAT(readError(tmp.path, "data:\n  max_range: [80]\n"),
+               Contains(":2: setting 'data.max_range': must be a number or a bool, got a list"));
+    CHECK_THAT(readError(tmp.path, "registration:\n  kernel: [sigma]\n"),
+               Contains(":2: setting 'registration.kernel': must be a name, got a list"));
+    CHECK_THAT(readError(tmp.path, "point_to_plane:\n  classes: 40\n"),
+               Contains(":2: setting 'point_to_plane.classes': must be a list of integers"));
+    CHECK_THAT(readError(tmp.path, "point_to_plane:\n  classes: [40, 4.5]\n"),
+               Contains(":2: setting 'point_to_plane.classes': element 1 must be an integer, "
+                        "got '4.5'"));
+    CHECK_THAT(readError(tmp.path, "point_to_plane:\n  classes:\n    - 40\n    - road\n"),
+               Contains(":4: setting 'point_to_plane.classes': element 1 must be an integer, "
+                        "got 'road'"));
+    CHECK_THAT(readError(tmp.path, "point_to_plane:\n  classes: [40, \"44\"]\n"),
+               Contains(":2: setting 'point_to_plane.classes': element 1 must be an integer, "
+                        "got the string \"44\""));
+    CHECK_THAT(readError(tmp.path, "point_to_plane:\n  classes: [[40]]\n"),
+               Contains(":2: setting 'point_to_plane.classes': element 0 must be an integer"));
+    // Apply-time errors: a name the enumeration lacks, a label id out of range.
+    const auto applyError = [&](const std::string &name, const std::string &yaml) {
+        const auto file = readYaml(tmp.path, yaml);
+        std::string message;
+        sage_icp::visitConfiguration<LabelledPoint>(name, {}, [&](auto &preset) {
+            auto config = preset.config();
+            message = sage_icp::test::errorOf<sage_icp::tools::ConfigFileError>(
+                [&] { sage_icp::tools::applyConfigFile(file, name, config); });
+        });
+        return message;
+    };
+    CHECK_THAT(applyError("kiss", "registration:\n  kernel: sigma_half\n"),
+               Contains(":2: setting 'registration.kernel': unknown name 'sigma_half' "
+                        "(accepted: sigma, sigma_third)"));
+    CHECK_THAT(applyError("kiss", "registration:\n  kernel: 3\n"),
+               Contains(":2: setting 'registration.kernel': unknown name '3'"));
+    CHECK_THAT(applyError("sage", "adaptive_map:\n  prune_by: centre\n"),
+               Contains(":2: setting 'adaptive_map.prune_by': unknown name 'centre' "
+                        "(accepted: voxel_centre, first_point)"));
+    CHECK_THAT(applyError("sage-ground-plane", "point_to_plane:\n  classes: [40, -1]\n"),
+               Contains(":2: setting 'point_to_plane.classes': element 1 must be in [0, 65535]"));
+    CHECK_THAT(applyError("sage", "point_to_plane:\n  classes: [40]\n"),
+               Contains(":2: setting 'point_to_plane.classes': not part of configuration 'sage'"));
+}
+
+TEST_CASE("a configuration file's out_dir (KISS-ICP's results folder) is read", "[tools][config]") {
+    sage_icp::test::TempDir tmp("config_file");
+    const auto file = readYaml(tmp.path, "data:\n  max_range: 80\nout_dir: \"results\"\n");
+    CHECK(file.out_dir == "results");
+    CHECK(file.out_dir_line == 3);
+    REQUIRE(file.settings.size() == 1);  // not a setting
+    CHECK(file.settings[0].key == "data.max_range");
+    const auto none = readYaml(tmp.path, "data:\n  max_range: 80\n");
+    CHECK(none.out_dir.empty());
+    CHECK(none.out_dir_line == 0);
+    CHECK_THAT(readError(tmp.path, "out_dir: [a, b]\n"),
+               Catch::Contains(":1: 'out_dir' must be a folder name"));
+    // Only at the top level: inside a section it is a setting (which does not take a string).
+    CHECK_THAT(readError(tmp.path, "data:\n  out_dir: results\n"),
+               Catch::Contains(":2: setting 'data.out_dir': "));
 }
 #endif  // SAGE_ICP_HAVE_YAML_CONFIG

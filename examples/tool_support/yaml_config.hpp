@@ -1,26 +1,36 @@
 // Configuration files (yaml-cpp): the settings.hpp keys as a YAML document, nested by their dots
-// as KISS-ICP's config/*.yaml are, plus an optional top-level `configuration: NAME`:
+// as KISS-ICP's config/*.yaml are, plus an optional top-level `configuration: NAME` and
+// KISS-ICP's top-level `out_dir: DIR` (its results folder):
 //
 //   configuration: sage
+//   out_dir: "results"
 //   data:
 //     max_range: 80.0
 //     deskew: true
+//   registration:
+//     kernel: sigma
 //   downsampling:
 //     voxel_size:
 //       road: 2.0
+//   point_to_plane:
+//     classes: [40, 44, 48, 49]
 //
 // A dotted key at any level means the same as the nesting ("data.max_range: 80.0"). Values are
-// plain scalars: true / false, an integer, or a number; a quoted scalar is a string, which no
-// setting takes. Every error is a ConfigFileError whose message starts with "<file>:<line>: "
-// (or "<file>: " when yaml-cpp gives no position), then names the key: an unknown key, a bad
-// value, a key the chosen composition does not have, a key given twice, malformed YAML, a missing
-// file. configYaml() writes the document back (shortest round-trip numbers), so a dump read again
-// gives the same settings.
+// plain scalars: true / false, an integer, or a number; a quoted scalar is a string, which only
+// the keys that take a name accept (SettingKind::kName, e.g. registration.kernel: sigma, quoted
+// or not). The keys that take a list of integers (SettingKind::kIntegerList, e.g.
+// point_to_plane.classes) take a YAML sequence of integers, flow ([40, 44], [] for none) or block
+// style; no other key takes a list. Every error is a ConfigFileError whose message starts with
+// "<file>:<line>: " (or "<file>: " when yaml-cpp gives no position), then names the key: an
+// unknown key, a bad value, a key the chosen composition does not have, a key given twice,
+// malformed YAML, a missing file. configYaml() writes the document back (shortest round-trip
+// numbers), so a dump read again gives the same settings.
 #pragma once
 
 #include <yaml-cpp/yaml.h>
 
 #include <cerrno>
+#include <cstddef>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -54,11 +64,17 @@ struct ConfigFile {
     std::filesystem::path path;
     std::string configuration;  ///< the top-level `configuration:`, empty when not given
     int configuration_line = 0;
+    /// The top-level `out_dir:` (KISS-ICP's key): the results folder, used as --output-dir when
+    /// that flag is not given; empty when not given.
+    std::string out_dir;
+    int out_dir_line = 0;
     std::vector<ConfigEntry> settings;
 };
 
 /// The top-level key that names the composition (not a setting).
 inline constexpr const char *kConfigurationKey = "configuration";
+/// The top-level key of the results folder (not a setting; KISS-ICP's config/*.yaml have it).
+inline constexpr const char *kOutDirKey = "out_dir";
 
 namespace detail {
 
@@ -99,6 +115,37 @@ inline SettingValue scalarValue(const YAML::Node &node,
     return false;  // not reached
 }
 
+/// A YAML sequence of integers as a SettingValue list (point_to_plane.classes: [40, 44]).
+inline SettingValue integerListValue(const YAML::Node &node,
+                                     const std::string &key,
+                                     const ConfigFile &file) {
+    std::vector<long long> out;
+    for (std::size_t i = 0; i < node.size(); ++i) {
+        const YAML::Node element = node[i];
+        const int line = lineOf(element) > 0 ? lineOf(element) : lineOf(node);
+        const std::string problem =
+            "setting '" + key + "': element " + std::to_string(i) + " must be an integer";
+        if (!element.IsScalar()) throw ConfigFileError(file.path, line, problem);
+        const std::string text = element.Scalar();
+        if (element.Tag() == "!") {
+            throw ConfigFileError(file.path, line, problem + ", got the string \"" + text + "\"");
+        }
+        char *end = nullptr;
+        errno = 0;
+        const long long v = std::strtoll(text.c_str(), &end, 10);
+        if (text.empty() || text.find_first_not_of("+-0123456789") != std::string::npos ||
+            *end != '\0') {
+            throw ConfigFileError(file.path, line, problem + ", got '" + text + "'");
+        }
+        if (errno == ERANGE) {
+            throw ConfigFileError(file.path, line,
+                                  "setting '" + key + "': integer out of range: " + text);
+        }
+        out.push_back(v);
+    }
+    return out;
+}
+
 inline void flatten(const YAML::Node &node,
                     const std::string &prefix,
                     ConfigFile &file,
@@ -117,6 +164,14 @@ inline void flatten(const YAML::Node &node,
             file.configuration_line = line;
             continue;
         }
+        if (prefix.empty() && name == kOutDirKey) {
+            if (!value.IsScalar()) {
+                throw ConfigFileError(file.path, line, "'out_dir' must be a folder name");
+            }
+            file.out_dir = value.Scalar();
+            file.out_dir_line = line;
+            continue;
+        }
         if (value.IsMap()) {
             flatten(value, key, file, seen);
             continue;
@@ -129,9 +184,27 @@ inline void flatten(const YAML::Node &node,
         if (value.IsNull()) {
             throw ConfigFileError(file.path, line, "setting '" + key + "': no value");
         }
+        const SettingInfo *info = findSetting(key);
+        const SettingKind kind = info != nullptr ? info->kind : SettingKind::kScalar;
+        if (kind == SettingKind::kIntegerList) {
+            if (!value.IsSequence()) {
+                throw ConfigFileError(
+                    file.path, line,
+                    "setting '" + key + "': must be a list of integers ([40, 44], [] for none)");
+            }
+            file.settings.push_back({key, integerListValue(value, key, file), line});
+            continue;
+        }
         if (!value.IsScalar()) {
-            throw ConfigFileError(file.path, line,
-                                  "setting '" + key + "': must be a number or a bool, got a list");
+            throw ConfigFileError(
+                file.path, line,
+                "setting '" + key + "': must be " +
+                    (kind == SettingKind::kName ? "a name" : "a number or a bool") +
+                    ", got a list");
+        }
+        if (kind == SettingKind::kName) {
+            file.settings.push_back({key, value.Scalar(), line});  // applySetting checks the name
+            continue;
         }
         file.settings.push_back({key, scalarValue(value, key, file), line});
     }
@@ -147,7 +220,9 @@ inline std::string yamlNumber(double v) {
 }  // namespace detail
 
 /// Reads `path`. Throws ConfigFileError for a missing or unreadable file, malformed YAML, a top
-/// level that is not a map, a list or empty value, an unparsable scalar or a key given twice.
+/// level that is not a map, an empty value, a list for a key that takes none (or no list for one
+/// that does, or a list element that is not an integer), an unparsable scalar or a key given
+/// twice.
 /// Keys are not checked here (that needs the composition): see applyConfigFile.
 inline ConfigFile readConfigFile(const std::filesystem::path &path) {
     ConfigFile file;
@@ -229,6 +304,14 @@ std::string configYaml(const Config &config, const std::string &configuration) {
         if (const bool *b = std::get_if<bool>(&value)) text = *b ? "true" : "false";
         if (const long long *i = std::get_if<long long>(&value)) text = std::to_string(*i);
         if (const double *d = std::get_if<double>(&value)) text = detail::yamlNumber(*d);
+        if (const std::string *name = std::get_if<std::string>(&value)) text = *name;
+        if (const auto *list = std::get_if<std::vector<long long>>(&value)) {
+            text = "[";
+            for (std::size_t i = 0; i < list->size(); ++i) {
+                text += (i ? ", " : "") + std::to_string((*list)[i]);
+            }
+            text += "]";
+        }
         out += std::string(2 * (parts.size() - 1), ' ') + parts.back() + ": " + text + "  # " +
                info.description + "\n";
     }

@@ -109,6 +109,14 @@ struct DynamicRemovalSetting {
     }
 };
 
+/// The names of the settings key dynamic_removal.rule (settings.hpp).
+inline constexpr detail::SettingName<DynamicRemovalSetting::Rule> kDynamicRemovalRuleNames[] = {
+    {"landmark_ratio", DynamicRemovalSetting::Rule::kLandmarkRatio},
+    {"reference_count", DynamicRemovalSetting::Rule::kReferenceCount}};
+constexpr const auto &settingNames(DynamicRemovalSetting::Rule) {
+    return kDynamicRemovalRuleNames;
+}
+
 /// What the motion check (step 6) needs of the previous scan.
 struct PreviousScan {
     /// Its vehicle points (vehiclePoints()), in its own coordinates. Vehicles only: the ground

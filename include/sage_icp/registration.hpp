@@ -27,6 +27,13 @@ enum class KernelScale {
     kSigmaThird  ///< kappa = sigma / 3 (KISS-ICP < 1.2 and the SAGE-ICP reference code)
 };
 
+/// The names of the settings key registration.kernel (settings.hpp).
+inline constexpr detail::SettingName<KernelScale> kKernelScaleNames[] = {
+    {"sigma", KernelScale::kSigma}, {"sigma_third", KernelScale::kSigmaThird}};
+constexpr const auto &settingNames(KernelScale) {
+    return kKernelScaleNames;
+}
+
 struct RegistrationSetting {
     int max_iterations = 500;   ///< >= 1
     double convergence = 1e-4;  ///< finite, > 0: stop when |dx| falls below this

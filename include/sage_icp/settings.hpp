@@ -16,33 +16,43 @@
 //   registration.convergence_criterion    pipeline.registration.convergence        number > 0
 //   registration.max_num_threads          pipeline.num_threads (0: all cores)      integer >= 0
 //   registration.reuse_correspondences    pipeline.registration.reuse_...          bool
+//   registration.kernel                   pipeline.registration.kernel             sigma |
+//                                         (KernelScale)                            sigma_third
 // and one section per module, present only in the compositions that have the module:
-//   labels.*             SemanticKittiLabels::Setting (label_range, drop_moving)
+//   labels.*             SemanticKittiLabels::Setting (label_range, drop_moving; unassigned:
+//                        drop | unlabeled)
 //   downsampling.voxel_size.<group>
 //                        ClassWiseVoxelDownsample::Setting::voxel_sizes, one key per
 //                        SemanticKittiLabels group (road plant object vehicle building unlabeled)
 //   association.gamma0   SemanticNearestNeighbor::Setting (also inside PointToPlane)
-//   point_to_plane.*     PointToPlane::Setting (min_points, max_flatness)
+//   point_to_plane.*     PointToPlane::Setting (min_points, max_flatness; classes: a list of
+//                        label ids in [0, 65535], [] for every point)
 //   adaptive_map.*       AdaptiveVoxelMap::Setting (voxel_size n1 n2 max_distance min_spacing
-//                        spacing semantic_spacing)
+//                        spacing semantic_spacing; prune_by: voxel_centre | first_point)
 //   voxel_hash_map.*     VoxelHashMap::Setting (voxel_size max_distance spacing; with
 //                        mapping.max_points_per_voxel)
-//   dynamic_removal.*    DynamicRemovalSetting (theta0 cluster_tolerance ...), only where the
-//                        labels are read (RDI does nothing without them); whether RDI runs is
-//                        the composition's DynamicPolicy (sage-no-rdi has none of these keys)
+//   dynamic_removal.*    DynamicRemovalSetting (theta0 cluster_tolerance ...; rule:
+//                        landmark_ratio | reference_count), only where the labels are read (RDI
+//                        does nothing without them); whether RDI runs is the composition's
+//                        DynamicPolicy (sage-no-rdi has none of these keys)
 // A section is recognised by its Config member and that member's fields (detail traits below),
 // never by the composition's name, so a composition that drops or replaces a module simply
-// lacks its keys. Enumerations (kernel, prune_by, rule, unassigned) and lists of label ids
-// (PointToPlane::classes) have no key: they keep the preset's value.
+// lacks its keys.
 //
-// A number accepts an integer; an integer or a bool must be one. Values not given keep the
+// A number accepts an integer; an integer or a bool must be one. An enumeration takes the name of
+// a value (a string; the names are beside the enumeration, settingNames() in its header), and an
+// unknown name is refused listing the accepted ones. A list of label ids takes a list of integers,
+// each >= 0 and within the label type; an empty list means what the field documents (for
+// point_to_plane.classes: every point). SettingInfo::kind says which keys take a name or a list,
+// so that a reader can parse their text without knowing the composition. Values not given keep the
 // preset's (presets.hpp). A caller parses its text into a SettingValue and calls applySetting.
 // Bounds here are each field's own; rules that involve several settings (min_range < max_range,
 // n2 >= n1) and the few stricter ones (point_to_plane.min_points >= 3) are the pipeline
 // constructor's, whose message names the header and the field.
 //
 // The key names of the first block are KISS-ICP's (its config/*.yaml), except
-// data.kitti_vertical_correction, which KISS-ICP applies in its KITTI data loader instead.
+// data.kitti_vertical_correction, which KISS-ICP applies in its KITTI data loader instead, and
+// registration.kernel, which KISS-ICP fixes by version (1.2 changed it).
 // mapping.voxel_size is the pipeline's voxel size v (downsampling at 0.5 v / 1.5 v, KISS-ICP's
 // map); SAGE's AdaptiveVoxelMap keeps its own (adaptive_map.voxel_size). Setting a key the
 // composition does not have is an error. Every error is a SettingError whose message starts with
@@ -51,19 +61,24 @@
 
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <cstdio>
 #include <iterator>
 #include <limits>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <variant>
 #include <vector>
 
+#include "sage_icp/detail/setting_check.hpp"
+
 namespace sage_icp {
 
-/// A setting's value as a caller has it: a bool, an integer or a floating-point number.
-using SettingValue = std::variant<bool, long long, double>;
+/// A setting's value as a caller has it: a bool, an integer, a floating-point number, a name (an
+/// enumeration's value) or a list of integers (label ids).
+using SettingValue = std::variant<bool, long long, double, std::string, std::vector<long long>>;
 
 /// A bad key or value; what() names the key.
 class SettingError : public std::invalid_argument {
@@ -86,10 +101,18 @@ enum class SettingBound {
     kUnitIntervalOpenLow  ///< (0, 1]
 };
 
+/// What text a key's value is written as.
+enum class SettingKind {
+    kScalar,      ///< a bool or a number (bound: SettingBound)
+    kName,        ///< the name of an enumeration's value: a string
+    kIntegerList  ///< a list of integers (label ids)
+};
+
 struct SettingInfo {
     const char *key;
     SettingBound bound;
     const char *description;
+    SettingKind kind = SettingKind::kScalar;
 };
 
 namespace detail {
@@ -143,10 +166,16 @@ inline const SettingInfo kSettingTable[] = {
     {"registration.max_num_threads", SettingBound::kNonNegative, "threads; 0: all cores"},
     {"registration.reuse_correspondences", SettingBound::kNone,
      "keep a match across iterations while provably unchanged (same poses, fewer searches)"},
+    {"registration.kernel", SettingBound::kNone,
+     "Geman-McClure kappa: sigma (KISS-ICP >= 1.2) or sigma_third (sigma / 3, reference code)",
+     SettingKind::kName},
     {"labels.label_range", SettingBound::kNonNegative,
      "labels at or beyond this range become unlabeled [m]"},
     {"labels.drop_moving", SettingBound::kNone,
      "drop ground-truth moving ids 252..259 instead of folding them onto their class"},
+    {"labels.unassigned", SettingBound::kNone,
+     "person, riders, outlier: drop (removed) or unlabeled (kept as unlabeled geometry)",
+     SettingKind::kName},
     {"downsampling.voxel_size.road", SettingBound::kPositive, "S_road [m], Table I"},
     {"downsampling.voxel_size.plant", SettingBound::kPositive, "S_plant [m]"},
     {"downsampling.voxel_size.object", SettingBound::kPositive, "S_object [m]"},
@@ -159,12 +188,18 @@ inline const SettingInfo kSettingTable[] = {
      "map points around a match to fit a plane to (>= 3)"},
     {"point_to_plane.max_flatness", SettingBound::kUnitIntervalOpenLow,
      "lambda_min / lambda_mid at most this for a plane, in (0, 1]"},
+    {"point_to_plane.classes", SettingBound::kNone,
+     "source label ids given a plane, e.g. [40, 44, 48, 49]; []: every point",
+     SettingKind::kIntegerList},
     {"adaptive_map.voxel_size", SettingBound::kNonNegative,
      "adaptive map voxel size [m]; 0: the pipeline's"},
     {"adaptive_map.n1", SettingBound::kAtLeastOne, "N1, points per voxel of ordinary classes"},
     {"adaptive_map.n2", SettingBound::kAtLeastOne, "N2 >= N1, points per voxel with critical ones"},
     {"adaptive_map.max_distance", SettingBound::kNonNegative,
      "r_max: voxels beyond are pruned [m]; 0: max_range"},
+    {"adaptive_map.prune_by", SettingBound::kNone,
+     "distance that prunes a voxel: voxel_centre or first_point (KISS-ICP's rule)",
+     SettingKind::kName},
     {"adaptive_map.min_spacing", SettingBound::kNone,
      "keep a minimum spacing between a voxel's points"},
     {"adaptive_map.spacing", SettingBound::kNonNegative, "that spacing [m]; 0: sqrt(v^2 / N1)"},
@@ -186,6 +221,9 @@ inline const SettingInfo kSettingTable[] = {
     {"dynamic_removal.max_search_radius", SettingBound::kNone,
      "d_r is doubled up to this when no static point is near [m]"},
     {"dynamic_removal.theta0", SettingBound::kUnitInterval, "theta0 in [0, 1], Table I"},
+    {"dynamic_removal.rule", SettingBound::kNone,
+     "landmark_ratio (the paper, eq. 1) or reference_count (the reference code)",
+     SettingKind::kName},
     {"dynamic_removal.reference_radius", SettingBound::kPositive,
      "per-point search radius of the reference-count rule [m]"},
     {"dynamic_removal.motion_check", SettingBound::kNone,
@@ -208,6 +246,22 @@ template <class T>
 constexpr T *absent() {
     return nullptr;
 }
+
+/// The type of an absent enumeration setting (its enumeration may not even be declared), with a
+/// placeholder name: an absent setting is refused before it would be assigned.
+enum class AbsentName {};
+inline constexpr SettingName<AbsentName> kAbsentNames[] = {{"", AbsentName{}}};
+constexpr const auto &settingNames(AbsentName) {
+    return kAbsentNames;
+}
+/// The element type of an absent list of label ids (Label is labelled_cloud.hpp's).
+using AbsentLabel = std::uint16_t;
+
+template <class T>
+struct IsIntegerList : std::false_type {};
+template <class U>
+struct IsIntegerList<std::vector<U>>
+    : std::bool_constant<std::is_integral_v<U> && !std::is_same_v<U, bool>> {};
 }  // namespace detail
 
 /// Every known key, in a fixed order (grouped by section).
@@ -215,8 +269,18 @@ inline std::vector<SettingInfo> settingKeys() {
     return {std::begin(detail::kSettingTable), std::end(detail::kSettingTable)};
 }
 
+/// The key's entry of the table, or nullptr for an unknown key.
+inline const SettingInfo *findSetting(const std::string &key) {
+    for (const SettingInfo &info : detail::kSettingTable) {
+        if (key == info.key) return &info;
+    }
+    return nullptr;
+}
+
 /// Calls f(const SettingInfo &, T *field) for every key, in settingKeys() order, T one of double,
-/// int, bool; the field is nullptr when the composition `Config` has no such setting.
+/// int, bool, an enumeration with settingNames() (SettingKind::kName) or std::vector<Label>
+/// (SettingKind::kIntegerList); the field is nullptr when the composition `Config` has no such
+/// setting.
 template <class Config, class F>
 void forEachSetting(Config &c, F &&f) {
     using detail::absent;
@@ -239,14 +303,17 @@ void forEachSetting(Config &c, F &&f) {
     at("registration.convergence_criterion", &p.registration.convergence);
     at("registration.max_num_threads", &p.num_threads);
     at("registration.reuse_correspondences", &p.registration.reuse_correspondences);
+    at("registration.kernel", &p.registration.kernel);
 
     constexpr bool labels = kHas<Config, detail::LabelRangeField>;
     if constexpr (labels) {
         at("labels.label_range", &c.labels.label_range);
         at("labels.drop_moving", &c.labels.drop_moving);
+        at("labels.unassigned", &c.labels.unassigned);
     } else {
         at("labels.label_range", absent<double>());
         at("labels.drop_moving", absent<bool>());
+        at("labels.unassigned", absent<detail::AbsentName>());
     }
     for (std::size_t g = 0; g < std::size(detail::kGroupKeys); ++g) {
         const std::string key = std::string("downsampling.voxel_size.") + detail::kGroupKeys[g];
@@ -267,15 +334,18 @@ void forEachSetting(Config &c, F &&f) {
     if constexpr (kHas<Config, detail::PlaneField>) {
         at("point_to_plane.min_points", &c.association.min_points);
         at("point_to_plane.max_flatness", &c.association.max_flatness);
+        at("point_to_plane.classes", &c.association.classes);
     } else {
         at("point_to_plane.min_points", absent<int>());
         at("point_to_plane.max_flatness", absent<double>());
+        at("point_to_plane.classes", absent<std::vector<detail::AbsentLabel>>());
     }
     if constexpr (kHas<Config, detail::AdaptiveMapField>) {
         at("adaptive_map.voxel_size", &c.map.voxel_size);
         at("adaptive_map.n1", &c.map.n1);
         at("adaptive_map.n2", &c.map.n2);
         at("adaptive_map.max_distance", &c.map.max_distance);
+        at("adaptive_map.prune_by", &c.map.prune_by);
         at("adaptive_map.min_spacing", &c.map.min_spacing);
         at("adaptive_map.spacing", &c.map.spacing);
         at("adaptive_map.semantic_spacing", &c.map.semantic_spacing);
@@ -284,6 +354,7 @@ void forEachSetting(Config &c, F &&f) {
         at("adaptive_map.n1", absent<int>());
         at("adaptive_map.n2", absent<int>());
         at("adaptive_map.max_distance", absent<double>());
+        at("adaptive_map.prune_by", absent<detail::AbsentName>());
         at("adaptive_map.min_spacing", absent<bool>());
         at("adaptive_map.spacing", absent<double>());
         at("adaptive_map.semantic_spacing", absent<bool>());
@@ -308,6 +379,7 @@ void forEachSetting(Config &c, F &&f) {
         at("dynamic_removal.search_radius", &d.search_radius);
         at("dynamic_removal.max_search_radius", &d.max_search_radius);
         at("dynamic_removal.theta0", &d.theta0);
+        at("dynamic_removal.rule", &d.rule);
         at("dynamic_removal.reference_radius", &d.reference_radius);
         at("dynamic_removal.motion_check", &d.motion_check);
         at("dynamic_removal.motion_gate", &d.motion_gate);
@@ -319,6 +391,7 @@ void forEachSetting(Config &c, F &&f) {
         at("dynamic_removal.search_radius", absent<double>());
         at("dynamic_removal.max_search_radius", absent<double>());
         at("dynamic_removal.theta0", absent<double>());
+        at("dynamic_removal.rule", absent<detail::AbsentName>());
         at("dynamic_removal.reference_radius", absent<double>());
         at("dynamic_removal.motion_check", absent<bool>());
         at("dynamic_removal.motion_gate", absent<double>());
@@ -359,10 +432,55 @@ inline void checkBound(const SettingInfo &info, double v) {
     if (need != nullptr) throw SettingError(key, std::string(need) + ", got " + formatNumber(v));
 }
 
+/// The accepted names of enumeration E, comma-separated.
+template <class E>
+std::string settingNameList() {
+    std::string out;
+    for (const auto &n : settingNames(E{})) out += (out.empty() ? "" : ", ") + std::string(n.name);
+    return out;
+}
+
+template <class E>
+const char *settingNameOf(E value) {
+    for (const auto &n : settingNames(E{})) {
+        if (n.value == value) return n.name;
+    }
+    return "";  // not reached for a value that has a name
+}
+
 template <class T>
 void assignSetting(const SettingInfo &info, T *field, const SettingValue &value) {
     const std::string key = info.key;
-    if constexpr (std::is_same_v<T, bool>) {
+    if constexpr (std::is_enum_v<T>) {
+        const std::string *name = std::get_if<std::string>(&value);
+        if (name == nullptr) {
+            throw SettingError(key, "must be a name, one of: " + settingNameList<T>());
+        }
+        for (const auto &n : settingNames(T{})) {
+            if (*name == n.name) {
+                *field = n.value;
+                return;
+            }
+        }
+        throw SettingError(key,
+                           "unknown name '" + *name + "' (accepted: " + settingNameList<T>() + ")");
+    } else if constexpr (IsIntegerList<T>::value) {
+        using U = typename T::value_type;
+        const auto *list = std::get_if<std::vector<long long>>(&value);
+        if (list == nullptr) throw SettingError(key, "must be a list of integers");
+        constexpr long long high = static_cast<long long>(std::numeric_limits<U>::max());
+        T out;
+        for (std::size_t i = 0; i < list->size(); ++i) {
+            const long long v = (*list)[i];
+            if (v < 0 || v > high) {
+                throw SettingError(key, "element " + std::to_string(i) + " must be in [0, " +
+                                            std::to_string(high) + "] (a label id), got " +
+                                            std::to_string(v));
+            }
+            out.push_back(static_cast<U>(v));
+        }
+        *field = std::move(out);
+    } else if constexpr (std::is_same_v<T, bool>) {
         if (!std::holds_alternative<bool>(value)) throw SettingError(key, "must be a bool");
         *field = std::get<bool>(value);
     } else if constexpr (std::is_same_v<T, int>) {
@@ -428,6 +546,10 @@ bool getSetting(const Config &config, const std::string &key, SettingValue &valu
         using T = std::remove_pointer_t<decltype(field)>;
         if constexpr (std::is_same_v<T, int>) {
             value = static_cast<long long>(*field);
+        } else if constexpr (std::is_enum_v<T>) {
+            value = std::string(detail::settingNameOf(*field));
+        } else if constexpr (detail::IsIntegerList<T>::value) {
+            value = std::vector<long long>(field->begin(), field->end());
         } else {
             value = *field;
         }

@@ -25,6 +25,16 @@ inline std::string settingValue(long long v) {
     return std::to_string(v);
 }
 
+/// One value of an enumeration setting with its name in the settings table (settings.hpp), e.g.
+/// {"sigma", KernelScale::kSigma}. A header that defines such an enumeration E also defines
+/// `settingNames(E)` beside it (found by argument-dependent lookup), returning the array of every
+/// value's name; names are lower_snake_case.
+template <class E>
+struct SettingName {
+    const char *name;
+    E value;
+};
+
 /// The checks of one header's settings: SettingCheck check("voxel_hash_map.hpp");
 class SettingCheck {
   public:

@@ -260,4 +260,12 @@ class AdaptiveVoxelMap {
     bool semantic_spacing_;
 };
 
+/// The names of the settings key adaptive_map.prune_by (settings.hpp).
+inline constexpr detail::SettingName<AdaptiveVoxelMap::PruneBy> kPruneByNames[] = {
+    {"voxel_centre", AdaptiveVoxelMap::PruneBy::kVoxelCentre},
+    {"first_point", AdaptiveVoxelMap::PruneBy::kFirstPoint}};
+constexpr const auto &settingNames(AdaptiveVoxelMap::PruneBy) {
+    return kPruneByNames;
+}
+
 }  // namespace sage_icp

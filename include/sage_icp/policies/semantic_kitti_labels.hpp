@@ -144,4 +144,12 @@ class SemanticKittiLabels {
     Setting setting_;
 };
 
+/// The names of the settings key labels.unassigned (settings.hpp).
+inline constexpr detail::SettingName<SemanticKittiLabels::Unassigned> kUnassignedNames[] = {
+    {"drop", SemanticKittiLabels::Unassigned::kDrop},
+    {"unlabeled", SemanticKittiLabels::Unassigned::kUnlabeled}};
+constexpr const auto &settingNames(SemanticKittiLabels::Unassigned) {
+    return kUnassignedNames;
+}
+
 }  // namespace sage_icp
