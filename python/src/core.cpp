@@ -101,11 +101,45 @@ Eigen::Isometry3d transformOf(const Eigen::Matrix4d &m) {
     return T;
 }
 
-/// A Python value as a SettingValue (bool, int and float, NumPy scalars included).
+/// The type name of a Python value, for messages.
+std::string typeName(const py::handle &v) {
+    return py::str(py::type::of(v).attr("__name__")).cast<std::string>();
+}
+
+/// A Python value as a SettingValue (bool, int and float, NumPy scalars included; a str for a
+/// key that takes a name, a sequence of ints for one that takes a list, SettingInfo::kind).
 SettingValue settingValueOf(const std::string &key, const py::handle &v) {
     const py::module_ np = py::module_::import("numpy");  // not static: outlives the interpreter
-    if (PyBool_Check(v.ptr()) || py::isinstance(v, np.attr("bool_"))) return v.cast<bool>();
-    if (PyLong_Check(v.ptr()) || py::isinstance(v, np.attr("integer"))) {
+    const SettingInfo *info = findSetting(key);
+    const SettingKind kind = info != nullptr ? info->kind : SettingKind::kScalar;
+    const auto isBool = [&](const py::handle &x) {
+        return PyBool_Check(x.ptr()) || py::isinstance(x, np.attr("bool_"));
+    };
+    const auto isInteger = [&](const py::handle &x) {
+        return !isBool(x) && (PyLong_Check(x.ptr()) || py::isinstance(x, np.attr("integer")));
+    };
+    const bool text = py::isinstance<py::str>(v);
+    if (kind == SettingKind::kName && text) return v.cast<std::string>();
+    if (kind == SettingKind::kIntegerList && !text && py::isinstance<py::sequence>(v)) {
+        std::vector<long long> out;
+        for (const py::handle &x : v) {
+            const std::string element = "element " + std::to_string(out.size());
+            if (!isInteger(x)) {
+                throw SettingError(key, element + " must be an integer, got " + typeName(x));
+            }
+            try {
+                out.push_back(x.cast<long long>());
+            } catch (const py::cast_error &) {
+                throw SettingError(key, element + ": integer out of range");
+            }
+        }
+        return out;
+    }
+    if (kind == SettingKind::kIntegerList) {
+        throw SettingError(key, "must be a list of integers, got " + typeName(v));
+    }
+    if (isBool(v)) return v.cast<bool>();
+    if (isInteger(v)) {
         try {
             return v.cast<long long>();
         } catch (const py::cast_error &) {
@@ -113,8 +147,10 @@ SettingValue settingValueOf(const std::string &key, const py::handle &v) {
         }
     }
     if (PyFloat_Check(v.ptr()) || py::isinstance(v, np.attr("floating"))) return v.cast<double>();
-    throw SettingError(key, "must be a number or a bool, got " +
-                                py::str(py::type::of(v).attr("__name__")).cast<std::string>());
+    if (kind == SettingKind::kName) {
+        throw SettingError(key, "must be a name (a str), got " + typeName(v));
+    }
+    throw SettingError(key, "must be a number or a bool, got " + typeName(v));
 }
 
 /// Full key for `name`: a full key as is, a short name (the part after the last '.') resolved.
@@ -524,7 +560,8 @@ Pipeline(config="sage", settings=None, **kwargs)
 A LiDAR odometry pipeline. `config` is a preset name (sage_icp.configurations()). Settings are the
 KISS-ICP configuration keys (sage_icp.setting_keys()), either in `settings` by full key
 ({"data.max_range": 80.0}) or as keyword arguments by the part after the last dot
-(max_range=80.0); both forms may also be mixed. Unknown keys and bad values raise
+(max_range=80.0); both forms may also be mixed. Enumerations take a name (kernel="sigma_third")
+and lists of label ids a list of ints (classes=[40, 48]). Unknown keys and bad values raise
 sage_icp.SettingError (a ValueError) naming the key.)doc")
         .def(py::init([](const std::string &config, const py::object &settings,
                          const py::kwargs &kwargs) {

@@ -105,6 +105,52 @@ def test_bad_settings_raise_naming_the_key(kwargs, message):
         sage_icp.Pipeline("sage", **kwargs)
 
 
+def test_names_and_lists_of_label_ids_by_key():
+    p = sage_icp.Pipeline("sage-ground-plane", kernel="sigma_third", classes=[40, 48],
+                          settings={"dynamic_removal.rule": "reference_count"})
+    s = p.settings
+    assert s["registration.kernel"] == "sigma_third"
+    assert s["point_to_plane.classes"] == [40, 48]
+    assert s["dynamic_removal.rule"] == "reference_count"
+    preset = sage_icp.Pipeline("sage-ground-plane").settings
+    assert preset["registration.kernel"] == "sigma"
+    assert preset["point_to_plane.classes"] == [40, 44, 48, 49]
+    assert preset["dynamic_removal.rule"] == "landmark_ratio"
+    assert preset["adaptive_map.prune_by"] == "voxel_centre"
+    assert preset["labels.unassigned"] == "drop"
+    # An empty list (every point given a plane), a tuple, a NumPy array.
+    assert sage_icp.Pipeline("sage-ground-plane", classes=[]).settings[
+        "point_to_plane.classes"] == []
+    assert sage_icp.Pipeline("kiss-p2pl", classes=(0, 40)).settings[
+        "point_to_plane.classes"] == [0, 40]
+    assert sage_icp.Pipeline("kiss-p2pl", classes=np.array([44], dtype=np.int64)).settings[
+        "point_to_plane.classes"] == [44]
+    sage = sage_icp.Pipeline("sage", prune_by="first_point", unassigned="unlabeled").settings
+    assert sage["adaptive_map.prune_by"] == "first_point"
+    assert sage["labels.unassigned"] == "unlabeled"
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"kernel": "sigmaa"},
+         r"setting 'registration.kernel': unknown name 'sigmaa' \(accepted: sigma, sigma_third\)"),
+        ({"kernel": 1}, r"setting 'registration.kernel': must be a name, one of: sigma"),
+        ({"rule": ["landmark_ratio"]}, r"setting 'dynamic_removal.rule': must be a name \(a str\), got list"),
+        ({"classes": [40, -1]},
+         r"setting 'point_to_plane.classes': element 1 must be in \[0, 65535\] \(a label id\), got -1"),
+        ({"classes": [40, 65536]}, r"setting 'point_to_plane.classes': element 1 must be in \[0, 65535\]"),
+        ({"classes": [40, 4.5]}, r"setting 'point_to_plane.classes': element 1 must be an integer, got float"),
+        ({"classes": [True]}, r"setting 'point_to_plane.classes': element 0 must be an integer, got bool"),
+        ({"classes": 40}, r"setting 'point_to_plane.classes': must be a list of integers, got int"),
+        ({"classes": "40"}, r"setting 'point_to_plane.classes': must be a list of integers, got str"),
+    ],
+)
+def test_bad_names_and_lists_raise_naming_the_key(kwargs, message):
+    with pytest.raises(sage_icp.SettingError, match=message):
+        sage_icp.Pipeline("sage-ground-plane", **kwargs)
+
+
 def test_cross_setting_checks_are_the_pipelines():
     with pytest.raises(ValueError, match="min_range < max_range"):
         sage_icp.Pipeline("kiss", min_range=10.0, max_range=5.0)
