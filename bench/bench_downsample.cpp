@@ -29,7 +29,7 @@ void downsample(benchmark::State &state, double scale) {
     if (scale > 1.0) {
         auto it = halves.find(n);
         if (it == halves.end()) {
-            it = halves.emplace(n, policy.apply(*input, 0.5, sb::kVoxelSize, labels)).first;
+            it = halves.emplace(n, downsampled(policy, *input, 0.5, sb::kVoxelSize, labels)).first;
         }
         input = &it->second;
     }

@@ -86,11 +86,11 @@ const LabelledCloud &preprocessedScan(std::size_t i) {
         PreprocessSetting setting;
         setting.max_range = kMaxRange;
         PreprocessStats stats;
-        it =
-            cache
-                .emplace(i, preprocess(scan.points.data(), scan.size(), scan.labels.data(), nullptr,
-                                       Eigen::Isometry3d::Identity(), setting, Labels(), stats))
-                .first;
+        LabelledCloud cloud;
+        sage_icp::detail::PreprocessBuffers buffers;
+        preprocess(scan.points.data(), scan.size(), scan.labels.data(), nullptr,
+                   Eigen::Isometry3d::Identity(), setting, Labels(), stats, cloud, buffers);
+        it = cache.emplace(i, std::move(cloud)).first;
     }
     return it->second;
 }
@@ -176,7 +176,7 @@ const LabelledCloud &mapFrame(std::size_t i) {
             cloud = withoutRemoved(cloud, rdi.removed);
         }
         typename C::Downsample downsample;
-        it = cache.emplace(i, downsample.apply(cloud, 0.5, kVoxelSize, labels)).first;
+        it = cache.emplace(i, downsampled(downsample, cloud, 0.5, kVoxelSize, labels)).first;
     }
     return it->second;
 }
@@ -188,10 +188,10 @@ const LabelledCloud &sourceFrame(std::size_t i) {
     auto it = cache.find(i);
     if (it == cache.end()) {
         typename C::Downsample downsample;
-        it =
-            cache
-                .emplace(i, downsample.apply(mapFrame<C>(i), 1.5, kVoxelSize, typename C::Labels()))
-                .first;
+        it = cache
+                 .emplace(i, downsampled(downsample, mapFrame<C>(i), 1.5, kVoxelSize,
+                                         typename C::Labels()))
+                 .first;
     }
     return it->second;
 }

@@ -61,7 +61,9 @@ int main(int argc, char **argv) {
         sim::SensorConfig sensor;
         sensor.columns = columns;
         const sim::Simulator simulator(world, sensor);
-        sage_icp::visitConfiguration<sim::Point>(config, {100.0, 0.0, false, 1}, [&](auto &icp) {
+        sage_icp::PresetOptions options;
+        options.num_threads = 1;
+        sage_icp::visitConfiguration<sim::Point>(config, options, [&](auto &icp) {
             const std::size_t n = trajectory.poses.size();
             for (std::size_t i = 0; i < n; ++i) {
                 const sim::Scan scan = simulator.scanFrame(trajectory, i);

@@ -23,7 +23,8 @@
 // pipeline starts from that motion instead of rest (SageICP::setMotionPrior).
 // --output-dir DIR (created): poses_kitti.txt and poses_tum.txt (written and flushed per frame, so
 // an interrupted run keeps its poses), frames.csv (one row per frame) and, at the end,
-// metrics.json, and config.yaml (the effective settings, a --config-file). --save-map MAP.ply:
+// metrics.json, and config.yaml (the effective settings, a --config-file); a --config-file's
+// top-level `out_dir:` (KISS-ICP's key) is the --output-dir when none is given. --save-map MAP.ply:
 // the final local map with its labels. Every output is checked writable before the first frame.
 // --config-file FILE.yaml (tool_support/yaml_config.hpp): any setting of the composition by its
 // settings.hpp key; it may name the composition (`configuration: NAME`, which --config must then
@@ -40,6 +41,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <numeric>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -76,7 +78,11 @@ struct Options {
     std::string labels = "auto";  // gt when the scans have labels or <seq>/labels exists
     long frames = -1;
     long first = 0;
-    sage_icp::PresetOptions preset{100.0, 0.0, true, 0};
+    sage_icp::PresetOptions preset = [] {
+        sage_icp::PresetOptions p;
+        p.kitti_vertical_correction = true;  // the tool's default: KITTI's 0.205 deg correction
+        return p;
+    }();
     bool deskew = true;
     double initial_motion = 0.0;  // [m] forward between the first two frames
 };
@@ -163,7 +169,7 @@ Options parse(int argc, char **argv) {
                                              "' (configurations: " + names + ")");
     }
     if (o.sequence.empty()) sage_icp::tools::usageError(app, "INPUT is required");
-    if (o.output.empty() && o.output_dir.empty()) {
+    if (o.output.empty() && o.output_dir.empty() && o.config_file.empty()) {
         sage_icp::tools::usageError(app, "give --output POSES.txt or --output-dir DIR");
     }
     if (o.frames == 0 || o.frames < -1)
@@ -307,295 +313,416 @@ nlohmann::json number(double v) {
     return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
 }
 
-}  // namespace
+/// The run's settings, read and checked before anything else: a bad file fails at once.
+struct Settings {
+    std::unique_ptr<sage_icp::tools::ConfigFile> file;  ///< --config-file, when given
+    std::string yaml;                                   ///< the effective settings, as a file
+    bool deskew = true;                                 ///< data.deskew
+};
 
-int main(int argc, char **argv) {
-    Options opt = parse(argc, argv);
-    try {
-        // The settings are read and checked before anything else: a bad file fails at once.
-        std::unique_ptr<sage_icp::tools::ConfigFile> config_file;
-        if (!opt.config_file.empty()) {
-            config_file = std::make_unique<sage_icp::tools::ConfigFile>(
-                sage_icp::tools::readConfigFile(opt.config_file));
-        }
-        opt.config = chooseConfiguration(opt, config_file.get());
-        std::string config_yaml;
-        bool deskew_setting = true;
-        sage_icp::visitConfiguration<sage_icp::io::KittiPoint>(
-            opt.config, opt.preset, [&](auto &preset) {
-                using Pipeline = std::decay_t<decltype(preset)>;
-                const auto config = effectiveConfig(preset.config(), opt, config_file.get());
-                try {
-                    const Pipeline check(config);  // the checks that involve several settings
-                } catch (const std::invalid_argument &e) {
-                    if (!config_file) throw;
-                    throw sage_icp::tools::ConfigFileError(
-                        config_file->path, 0, std::string("inconsistent settings: ") + e.what());
-                }
-                config_yaml = sage_icp::tools::configYaml(config, opt.config);
-                deskew_setting = config.pipeline.preprocess.deskew;
-            });
-        if (!opt.dump_config.empty()) {
-            std::printf(
-                "# sage_icp_kitti %s: configuration '%s' (read back with --config-file)\n%s",
-                SAGE_ICP_VERSION, opt.config.c_str(), config_yaml.c_str());
-            return 0;
-        }
-        opt.deskew = opt.deskew && deskew_setting;
-        const sage_icp::io::ScanSequence seq(opt.sequence);
-        const std::size_t first = static_cast<std::size_t>(opt.first);
+/// Reads --config-file, settles the configuration (into opt.config) and checks its settings.
+Settings readSettings(Options &opt) {
+    Settings s;
+    if (!opt.config_file.empty()) {
+        s.file = std::make_unique<sage_icp::tools::ConfigFile>(
+            sage_icp::tools::readConfigFile(opt.config_file));
+    }
+    opt.config = chooseConfiguration(opt, s.file.get());
+    sage_icp::visitConfiguration<sage_icp::io::KittiPoint>(
+        opt.config, opt.preset, [&](auto &preset) {
+            using Pipeline = std::decay_t<decltype(preset)>;
+            const auto config = effectiveConfig(preset.config(), opt, s.file.get());
+            try {
+                const Pipeline check(config);  // the checks that involve several settings
+            } catch (const std::invalid_argument &e) {
+                if (!s.file) throw;
+                throw sage_icp::tools::ConfigFileError(
+                    s.file->path, 0, std::string("inconsistent settings: ") + e.what());
+            }
+            s.yaml = sage_icp::tools::configYaml(config, opt.config);
+            s.deskew = config.pipeline.preprocess.deskew;
+        });
+    return s;
+}
+
+/// What the run reads: which frames, and where their labels and per-point times come from.
+struct Input {
+    sage_icp::io::ScanSequence seq;
+    std::size_t first = 0;  ///< the first frame run
+    std::size_t n = 0;      ///< frames run
+    /// The first scan, read at once: whether the files carry labels and times is decided by it,
+    /// and every other must then carry them too.
+    sage_icp::io::LabelledScan first_scan;
+    std::string labels;        ///< gt, none, DIR or onnx:MODEL_DIR (auto resolved)
+    std::string label_dir;     ///< where .label files are read (labels/ for gt)
+    bool file_labels = false;  ///< from the scan files' label field
+    bool file_times = false;   ///< from the scan files' t / time field
+    bool deskew = false;       ///< per-point times are read (file fields or point_times/)
+    bool camera = false;       ///< poses in camera 0's frame (calib.txt's Tr), else the LiDAR's
+
+    Input(const Options &o, bool deskew_setting) : seq(o.sequence) {
+        first = static_cast<std::size_t>(o.first);
         if (first >= seq.size()) {
-            throw std::invalid_argument("--first " + std::to_string(first) + ": " + opt.sequence +
+            throw std::invalid_argument("--first " + std::to_string(first) + ": " + o.sequence +
                                         " has " + std::to_string(seq.size()) +
                                         " scans (frames 0.." + std::to_string(seq.size() - 1) +
                                         ")");
         }
         const std::size_t available = seq.size() - first;
-        const std::size_t n =
-            opt.frames > 0 ? std::min<std::size_t>(opt.frames, available) : available;
-        // Every output is opened before the first frame: an unwritable path is found now.
-        std::unique_ptr<RunFiles> files;
-        if (!opt.output_dir.empty()) {
-            files = std::make_unique<RunFiles>(opt.output_dir);
-            const fs::path yaml_file = files->dir / "config.yaml";
-            std::ofstream yaml = openOutput(yaml_file);
-            yaml << "# the effective settings of this sage_icp_kitti run (a --config-file)\n"
-                 << config_yaml;
-            flushOutput(yaml, yaml_file);
-        }
-        if (!opt.output.empty()) checkWritable(opt.output);
-        if (!opt.save_map.empty()) checkWritable(opt.save_map);
-        const auto frameTime = [&](std::size_t frame) {
-            return seq.hasTimes() ? seq.times()[frame] : 0.1 * static_cast<double>(frame);
-        };
-
-        // Whether the scan files carry labels and times is decided by the first one; every other
-        // must then carry them too (checked per frame below).
-        sage_icp::io::LabelledScan first_scan = seq.scan(first);
-        std::string labels = opt.labels;
+        n = o.frames > 0 ? std::min<std::size_t>(static_cast<std::size_t>(o.frames), available)
+                         : available;
+        first_scan = seq.scan(first);
+        labels = o.labels;
         if (labels == "auto") {
-            labels =
-                first_scan.has_labels || std::filesystem::is_directory(seq.directory() / "labels")
-                    ? "gt"
-                    : "none";
+            labels = first_scan.has_labels || fs::is_directory(seq.directory() / "labels") ? "gt"
+                                                                                           : "none";
         }
-        const bool file_labels = labels == "gt" && first_scan.has_labels;
-        const std::string label_dir = labels == "gt" ? "labels" : labels;
-        const bool file_times = opt.deskew && first_scan.has_times;
-        const bool deskew = file_times || (opt.deskew && seq.hasPointTimes());
-        const bool camera = seq.hasCalib();
-        const auto outputFrame = [&](const Eigen::Isometry3d &pose) {
-            return camera ? sage_icp::io::toCameraFrame({pose}, seq.Tr())[0] : pose;
-        };
+        file_labels = labels == "gt" && first_scan.has_labels;
+        label_dir = labels == "gt" ? "labels" : labels;
+        const bool read_times = o.deskew && deskew_setting;
+        file_times = read_times && first_scan.has_times;
+        deskew = file_times || (read_times && seq.hasPointTimes());
+        camera = seq.hasCalib();
+    }
 
-        std::vector<Eigen::Isometry3d> poses;
-        std::vector<double> ms, segmentation_ms;
-        const auto ms_since = [](std::chrono::steady_clock::time_point t0) {
-            return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-                .count();
-        };
-        std::unique_ptr<sage_icp::Segmenter> segmenter;
-        if (labels.rfind("onnx:", 0) == 0) {
-#ifdef SAGE_ICP_HAVE_ONNX_SEGMENTER
-            segmenter = sage_icp::onnx::loadOnnxSegmenter(labels.substr(5));
-#else
-            throw std::invalid_argument(
-                "--labels onnx:DIR needs the OpenCV segmenter example (not built)");
-#endif
+    bool segmented() const { return labels.rfind("onnx:", 0) == 0; }
+    double frameTime(std::size_t frame) const {
+        return seq.hasTimes() ? seq.times()[frame] : 0.1 * static_cast<double>(frame);
+    }
+    Eigen::Isometry3d outputFrame(const Eigen::Isometry3d &pose) const {
+        return camera ? sage_icp::io::toCameraFrame({pose}, seq.Tr())[0] : pose;
+    }
+};
+
+/// One frame as read: its points, and its labels and times when the run reads them.
+struct Frame {
+    sage_icp::io::LabelledScan file;
+    std::vector<std::uint32_t> labels;  ///< empty when a segmenter labels the scan
+    std::vector<double> times;
+};
+
+/// Reads frame `in.first + i` (the first one was read already).
+Frame readFrame(Input &in, std::size_t i) {
+    const std::size_t frame = in.first + i;
+    Frame f;
+    f.file = i == 0 ? std::move(in.first_scan) : in.seq.scan(frame);
+    const std::size_t points = f.file.points.size();
+    const auto require = [&](bool present, const char *what) {
+        if (!present) {
+            throw sage_icp::io::ScanFormatError(
+                in.seq.scanPath(frame),
+                std::string("no ") + what + " field, but the first scan has one");
         }
-        std::vector<sage_icp::StageTimes> stage_times;
-        std::vector<double> iterations;
-        std::map<std::string, std::size_t> statuses;
-        std::vector<double> overlap, information;
-        sage_icp::tools::Progress progress(n);
-        sage_icp::visitConfiguration<sage_icp::io::KittiPoint>(
-            opt.config, opt.preset, [&](auto &preset) {
-                using Pipeline = std::decay_t<decltype(preset)>;
-                Pipeline pipeline(effectiveConfig(preset.config(), opt, config_file.get()));
-                if (UsesLabels<Pipeline>::value && labels == "none") {
-                    std::fprintf(stderr,
-                                 "sage_icp_kitti: warning: '%s' is a semantic configuration but "
-                                 "%s has no labels (no label field, no labels/ folder, or "
-                                 "--labels none): every point is unlabelled\n",
-                                 opt.config.c_str(), opt.sequence.c_str());
-                }
-                if (opt.initial_motion != 0.0) {
-                    pipeline.setMotionPrior(
-                        Eigen::Isometry3d(Eigen::Translation3d(opt.initial_motion, 0.0, 0.0)));
-                }
-                for (std::size_t i = 0; i < n; ++i) {
-                    const std::size_t frame = first + i;
-                    sage_icp::io::LabelledScan file =
-                        i == 0 ? std::move(first_scan) : seq.scan(frame);
-                    const auto &scan = file.points;
-                    const auto require = [&](bool present, const char *what) {
-                        if (!present) {
-                            throw sage_icp::io::ScanFormatError(
-                                seq.scanPath(frame),
-                                std::string("no ") + what + " field, but the first scan has one");
-                        }
-                    };
-                    std::vector<std::uint32_t> frame_labels;
-                    if (segmenter) {
-                        const auto s0 = std::chrono::steady_clock::now();
-                        std::vector<sage_icp::SegmenterPoint> points;
-                        sage_icp::toSegmenterPoints(scan.data(), scan.size(), points);
-                        segmenter->segment(points.data(), points.size(), frame_labels);
-                        segmentation_ms.push_back(ms_since(s0));
-                    } else if (file_labels) {
-                        require(file.has_labels, "label");
-                        frame_labels = std::move(file.labels);
-                    } else if (labels != "none") {
-                        frame_labels = seq.labels(frame, scan.size(), label_dir);
-                    }
-                    std::vector<double> times;
-                    if (file_times) {
-                        require(file.has_times, "t / time");
-                        times = std::move(file.times);
-                    } else if (deskew) {
-                        times = seq.pointTimes(frame, scan.size());
-                    }
-                    if (labels != "none" && frame_labels.size() != scan.size()) {
-                        throw std::invalid_argument("frame " + std::to_string(frame) + ": " +
-                                                    std::to_string(frame_labels.size()) +
-                                                    " labels for " + std::to_string(scan.size()) +
-                                                    " points");
-                    }
-                    const auto t0 = std::chrono::steady_clock::now();
-                    const sage_icp::FrameResult r = pipeline.registerFrame(
-                        scan.data(), scan.size(), labels == "none" ? nullptr : frame_labels.data(),
-                        deskew ? times.data() : nullptr);
-                    ms.push_back(ms_since(t0));
-                    poses.push_back(r.pose);
-                    if (files) files->write(frame, frameTime(frame), outputFrame(r.pose), r);
-                    iterations.push_back(r.registration.iterations);
-                    ++statuses[sage_icp::toString(r.status)];
-                    if (r.alignment.samples > 0) {
-                        overlap.push_back(r.alignment.overlap);
-                        information.push_back(r.alignment.information(0));
-                    }
-                    stage_times.push_back(r.times);
-                    progress.update(i + 1);
-                }
-                if (!opt.save_map.empty()) {
-                    const sage_icp::LabelledCloud map = pipeline.map().points();
-                    sage_icp::io::LabelledScan cloud;
-                    cloud.has_labels = true;
-                    for (std::size_t k = 0; k < map.size(); ++k) {
-                        const Eigen::Vector3f p = map.points[k].cast<float>();
-                        cloud.points.push_back({p.x(), p.y(), p.z(), 0.0f});
-                        cloud.labels.push_back(map.labels[k]);
-                    }
-                    sage_icp::io::writePly(opt.save_map, cloud);
-                }
-            });
-        const auto result = camera ? sage_icp::io::toCameraFrame(poses, seq.Tr()) : poses;
-        if (!opt.output.empty()) sage_icp::io::writeKittiPoses(opt.output, result);
-        const std::string poses_file =
-            !opt.output.empty() ? opt.output
-                                : (fs::path(opt.output_dir) / "poses_kitti.txt").string();
-        std::printf("config=%s labels=%s poses=%s frame=%s deskew=%s\n", opt.config.c_str(),
-                    labels.c_str(), poses_file.c_str(), camera ? "camera" : "lidar",
-                    file_times ? "scan_times"
-                    : deskew   ? "point_times"
-                               : "off");
-        // Per stage over all frames: the mean (the paper's Table II) and the median (the first
-        // frames, which build the map, weigh heavily in the mean of a short sequence).
-        const auto stage = [&](double sage_icp::StageTimes::*member) {
-            std::vector<double> v;
-            for (const auto &t : stage_times) v.push_back(t.*member);
-            return std::make_pair(mean(v), percentile(v, 0.5));
-        };
-        const auto pre = stage(&sage_icp::StageTimes::preprocess);
-        const auto rdi = stage(&sage_icp::StageTimes::dynamic_removal);
-        const auto down = stage(&sage_icp::StageTimes::downsample);
-        const auto reg = stage(&sage_icp::StageTimes::registration);
-        const auto map = stage(&sage_icp::StageTimes::map_update);
+    };
+    if (in.file_labels) {
+        require(f.file.has_labels, "label");
+        f.labels = std::move(f.file.labels);
+    } else if (in.labels != "none" && !in.segmented()) {
+        f.labels = in.seq.labels(frame, points, in.label_dir);
+    }
+    if (in.labels != "none" && !in.segmented() && f.labels.size() != points) {
+        throw std::invalid_argument("frame " + std::to_string(frame) + ": " +
+                                    std::to_string(f.labels.size()) + " labels for " +
+                                    std::to_string(points) + " points");
+    }
+    if (in.file_times) {
+        require(f.file.has_times, "t / time");
+        f.times = std::move(f.file.times);
+    } else if (in.deskew) {
+        f.times = in.seq.pointTimes(frame, points);
+    }
+    return f;
+}
+
+/// What the run measured, frame by frame.
+struct RunRecord {
+    std::vector<Eigen::Isometry3d> poses;  ///< LiDAR frame, relative to the first frame run
+    std::vector<double> ms;                ///< registration time, file reading excluded
+    std::vector<double> segmentation_ms;
+    std::vector<double> iterations, overlap, information;
+    std::vector<sage_icp::StageTimes> stage_times;
+    std::map<std::string, std::size_t> statuses;
+
+    void add(const sage_icp::FrameResult &r, double frame_ms) {
+        ms.push_back(frame_ms);
+        poses.push_back(r.pose);
+        iterations.push_back(r.registration.iterations);
+        ++statuses[sage_icp::toString(r.status)];
+        if (r.alignment.samples > 0) {
+            overlap.push_back(r.alignment.overlap);
+            information.push_back(r.alignment.information(0));
+        }
+        stage_times.push_back(r.times);
+    }
+
+    /// Mean (the paper's Table II) and median (the first frames, which build the map, weigh
+    /// heavily in the mean of a short sequence) of one stage over all frames.
+    std::pair<double, double> stage(double sage_icp::StageTimes::*member) const {
+        std::vector<double> v;
+        for (const auto &t : stage_times) v.push_back(t.*member);
+        return {mean(v), percentile(v, 0.5)};
+    }
+};
+
+double msSince(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// Writes the pipeline's final local map with its labels.
+template <class Pipeline>
+void saveMap(const Pipeline &pipeline, const std::string &file) {
+    const sage_icp::LabelledCloud map = pipeline.map().points();
+    sage_icp::io::LabelledScan cloud;
+    cloud.has_labels = true;
+    for (std::size_t k = 0; k < map.size(); ++k) {
+        const Eigen::Vector3f p = map.points[k].cast<float>();
+        cloud.points.push_back({p.x(), p.y(), p.z(), 0.0f});
+        cloud.labels.push_back(map.labels[k]);
+    }
+    sage_icp::io::writePly(file, cloud);
+}
+
+/// Runs the pipeline over the input's frames, labelling each with `segmenter` when given.
+template <class Pipeline>
+void runFrames(Pipeline &pipeline,
+               Input &in,
+               sage_icp::Segmenter *segmenter,
+               RunFiles *files,
+               RunRecord &record) {
+    std::optional<sage_icp::SegmentingPipeline<Pipeline>> segmenting;
+    if (segmenter != nullptr) segmenting.emplace(*segmenter, pipeline);
+    sage_icp::tools::Progress progress(in.n);
+    for (std::size_t i = 0; i < in.n; ++i) {
+        const Frame f = readFrame(in, i);
+        const auto &scan = f.file.points;
+        const double *times = in.deskew ? f.times.data() : nullptr;
+        const auto t0 = std::chrono::steady_clock::now();
+        const sage_icp::FrameResult r =
+            segmenting
+                ? segmenting->registerFrame(scan.data(), scan.size(), times)
+                : pipeline.registerFrame(scan.data(), scan.size(),
+                                         in.labels == "none" ? nullptr : f.labels.data(), times);
+        double frame_ms = msSince(t0);
+        if (segmenting) {
+            record.segmentation_ms.push_back(segmenting->lastSegmentationMs());
+            frame_ms -= segmenting->lastSegmentationMs();
+        }
+        record.add(r, frame_ms);
+        if (files)
+            files->write(in.first + i, in.frameTime(in.first + i), in.outputFrame(r.pose), r);
+        progress.update(i + 1);
+    }
+}
+
+/// The result against the sequence's ground truth (has_truth false without poses.txt).
+struct Evaluation {
+    bool has_truth = false;
+    sage_icp::eval::MetricSummary summary;
+    double final_error = 0.0;
+    double ate = 0.0;
+};
+
+Evaluation evaluate(const Input &in, const std::vector<Eigen::Isometry3d> &result) {
+    Evaluation e;
+    if (!in.seq.hasPoses()) return e;
+    e.has_truth = true;
+    // The ground truth from frame `first`, re-based on it as the result is.
+    const auto &all = in.seq.poses();
+    const Eigen::Isometry3d origin_inv = all[in.first].inverse();
+    std::vector<Eigen::Isometry3d> gt;
+    for (std::size_t i = 0; i < in.n; ++i) gt.push_back(origin_inv * all[in.first + i]);
+    if (!in.camera) gt = sage_icp::io::toLidarFrame(gt, Eigen::Isometry3d::Identity());
+    e.summary = sage_icp::eval::summarize(sage_icp::eval::sequenceErrors(gt, result));
+    e.final_error = sage_icp::eval::finalPositionError(gt, result);
+    e.ate = ateRmse(gt, result);
+    return e;
+}
+
+/// The summary on stdout; the last line is always frames=... (see the header).
+void printSummary(const Options &opt,
+                  const Input &in,
+                  const RunRecord &record,
+                  const Evaluation &e,
+                  const std::string &segmenter_name) {
+    const std::string poses_file =
+        !opt.output.empty() ? opt.output : (fs::path(opt.output_dir) / "poses_kitti.txt").string();
+    std::printf("config=%s labels=%s poses=%s frame=%s deskew=%s\n", opt.config.c_str(),
+                in.labels.c_str(), poses_file.c_str(), in.camera ? "camera" : "lidar",
+                in.file_times ? "scan_times"
+                : in.deskew   ? "point_times"
+                              : "off");
+    const auto pre = record.stage(&sage_icp::StageTimes::preprocess);
+    const auto rdi = record.stage(&sage_icp::StageTimes::dynamic_removal);
+    const auto down = record.stage(&sage_icp::StageTimes::downsample);
+    const auto reg = record.stage(&sage_icp::StageTimes::registration);
+    const auto map = record.stage(&sage_icp::StageTimes::map_update);
+    std::printf(
+        "stages_mean_ms preprocess=%.3f dynamic_removal=%.3f downsample=%.3f registration=%.3f "
+        "map_update=%.3f\n",
+        pre.first, rdi.first, down.first, reg.first, map.first);
+    std::printf(
+        "stages_median_ms preprocess=%.3f dynamic_removal=%.3f downsample=%.3f "
+        "registration=%.3f map_update=%.3f\n",
+        pre.second, rdi.second, down.second, reg.second, map.second);
+    const auto &iterations = record.iterations;
+    std::printf("icp_iterations mean=%.2f median=%.0f p95=%.0f max=%.0f\n", mean(iterations),
+                percentile(iterations, 0.5), percentile(iterations, 0.95),
+                percentile(iterations, 1.0));
+    std::printf("status");
+    for (const auto &[name, count] : record.statuses) std::printf(" %s=%zu", name.c_str(), count);
+    std::printf("\n");
+    if (!record.overlap.empty()) {
         std::printf(
-            "stages_mean_ms preprocess=%.3f dynamic_removal=%.3f downsample=%.3f registration=%.3f "
-            "map_update=%.3f\n",
-            pre.first, rdi.first, down.first, reg.first, map.first);
-        std::printf(
-            "stages_median_ms preprocess=%.3f dynamic_removal=%.3f downsample=%.3f "
-            "registration=%.3f map_update=%.3f\n",
-            pre.second, rdi.second, down.second, reg.second, map.second);
-        std::printf("icp_iterations mean=%.2f median=%.0f p95=%.0f max=%.0f\n", mean(iterations),
-                    percentile(iterations, 0.5), percentile(iterations, 0.95),
-                    percentile(iterations, 1.0));
-        std::printf("status");
-        for (const auto &[name, count] : statuses) std::printf(" %s=%zu", name.c_str(), count);
-        std::printf("\n");
-        if (!overlap.empty()) {
+            "alignment overlap_min=%.3f overlap_median=%.3f information_min=%.4f "
+            "information_median=%.4f\n",
+            percentile(record.overlap, 0.0), percentile(record.overlap, 0.5),
+            percentile(record.information, 0.0), percentile(record.information, 0.5));
+    }
+    if (e.has_truth) {
+        if (e.summary.segments > 0) {
             std::printf(
-                "alignment overlap_min=%.3f overlap_median=%.3f information_min=%.4f "
-                "information_median=%.4f\n",
-                percentile(overlap, 0.0), percentile(overlap, 0.5), percentile(information, 0.0),
-                percentile(information, 0.5));
+                "kitti_translation_error_percent=%.6f kitti_rotation_error_deg_per_100m=%.6f "
+                "segments=%zu\n",
+                e.summary.translation_error_percent, e.summary.rotation_error_deg_per_100m,
+                e.summary.segments);
+        } else {
+            std::printf("kitti_metric=none (the ground truth path is shorter than 100 m)\n");
         }
+        std::printf("final_position_error_m=%.4f\n", e.final_error);
+    }
+    if (!record.segmentation_ms.empty()) {
+        std::printf("segmentation_ms mean=%.3f median=%.3f (%s)\n", mean(record.segmentation_ms),
+                    percentile(record.segmentation_ms, 0.5), segmenter_name.c_str());
+    }
+    const auto &ms = record.ms;
+    std::printf("frames=%zu mean_ms=%.3f median_ms=%.3f p95_ms=%.3f\n", ms.size(), mean(ms),
+                percentile(ms, 0.5), percentile(ms, 0.95));
+}
 
-        nlohmann::json metrics;
-        metrics["input"] = opt.sequence;
-        metrics["config"] = opt.config;
-        metrics["labels"] = labels;
-        metrics["first_frame"] = first;
-        metrics["frames"] = n;
-        metrics["pose_frame"] = camera ? "camera" : "lidar";
-        metrics["ground_truth"] = seq.hasPoses();
-        if (seq.hasPoses()) {
-            // The ground truth from frame `first`, re-based on it as the result is.
-            const auto &all = seq.poses();
-            const Eigen::Isometry3d origin_inv = all[first].inverse();
-            std::vector<Eigen::Isometry3d> gt;
-            for (std::size_t i = 0; i < n; ++i) gt.push_back(origin_inv * all[first + i]);
-            if (!camera) gt = sage_icp::io::toLidarFrame(gt, Eigen::Isometry3d::Identity());
-            const auto summary =
-                sage_icp::eval::summarize(sage_icp::eval::sequenceErrors(gt, result));
-            const double final_error = sage_icp::eval::finalPositionError(gt, result);
-            if (summary.segments > 0) {
-                std::printf(
-                    "kitti_translation_error_percent=%.6f kitti_rotation_error_deg_per_100m=%.6f "
-                    "segments=%zu\n",
-                    summary.translation_error_percent, summary.rotation_error_deg_per_100m,
-                    summary.segments);
-            } else {
-                std::printf("kitti_metric=none (the ground truth path is shorter than 100 m)\n");
+/// --output-dir's metrics.json.
+nlohmann::json metricsJson(const Options &opt,
+                           const Input &in,
+                           const RunRecord &record,
+                           const Evaluation &e) {
+    nlohmann::json metrics;
+    metrics["input"] = opt.sequence;
+    metrics["config"] = opt.config;
+    metrics["labels"] = in.labels;
+    metrics["first_frame"] = in.first;
+    metrics["frames"] = in.n;
+    metrics["pose_frame"] = in.camera ? "camera" : "lidar";
+    metrics["ground_truth"] = e.has_truth;
+    if (e.has_truth) {
+        const bool segments = e.summary.segments > 0;
+        metrics["kitti_translation_error_percent"] =
+            segments ? number(e.summary.translation_error_percent) : nlohmann::json();
+        metrics["kitti_rotation_error_deg_per_100m"] =
+            segments ? number(e.summary.rotation_error_deg_per_100m) : nlohmann::json();
+        metrics["kitti_segments"] = e.summary.segments;
+        metrics["ate_rmse_m"] = number(e.ate);
+        metrics["ate_alignment"] = "none (both trajectories start at the first frame's pose)";
+        metrics["final_position_error_m"] = number(e.final_error);
+    }
+    const auto &ms = record.ms;
+    metrics["timing_ms"] = {
+        {"mean", number(mean(ms))},
+        {"median", number(percentile(ms, 0.5))},
+        {"p95", number(percentile(ms, 0.95))},
+        {"stages_mean",
+         {{"preprocess", number(record.stage(&sage_icp::StageTimes::preprocess).first)},
+          {"dynamic_removal", number(record.stage(&sage_icp::StageTimes::dynamic_removal).first)},
+          {"downsample", number(record.stage(&sage_icp::StageTimes::downsample).first)},
+          {"registration", number(record.stage(&sage_icp::StageTimes::registration).first)},
+          {"map_update", number(record.stage(&sage_icp::StageTimes::map_update).first)}}}};
+    if (!record.segmentation_ms.empty()) {
+        metrics["timing_ms"]["segmentation_mean"] = number(mean(record.segmentation_ms));
+    }
+    metrics["status"] = record.statuses;
+    return metrics;
+}
+
+std::unique_ptr<sage_icp::Segmenter> loadSegmenter(const Input &in) {
+    if (!in.segmented()) return nullptr;
+#ifdef SAGE_ICP_HAVE_ONNX_SEGMENTER
+    return sage_icp::onnx::loadOnnxSegmenter(in.labels.substr(5));
+#else
+    throw std::invalid_argument("--labels onnx:DIR needs the OpenCV segmenter example (not built)");
+#endif
+}
+
+/// Creates --output-dir with its config.yaml, and checks the other outputs writable: every output
+/// is opened before the first frame, so an unwritable path is found now.
+std::unique_ptr<RunFiles> openOutputs(const Options &opt, const Settings &settings) {
+    std::unique_ptr<RunFiles> files;
+    if (!opt.output_dir.empty()) {
+        files = std::make_unique<RunFiles>(opt.output_dir);
+        const fs::path yaml_file = files->dir / "config.yaml";
+        std::ofstream yaml = openOutput(yaml_file);
+        yaml << "# the effective settings of this sage_icp_kitti run (a --config-file)\n"
+             << settings.yaml;
+        flushOutput(yaml, yaml_file);
+    }
+    if (!opt.output.empty()) checkWritable(opt.output);
+    if (!opt.save_map.empty()) checkWritable(opt.save_map);
+    return files;
+}
+
+void warnUnlabelled(const Options &opt) {
+    std::fprintf(stderr,
+                 "sage_icp_kitti: warning: '%s' is a semantic configuration but %s has no labels "
+                 "(no label field, no labels/ folder, or --labels none): every point is "
+                 "unlabelled\n",
+                 opt.config.c_str(), opt.sequence.c_str());
+}
+
+int run(Options opt) {
+    const Settings settings = readSettings(opt);
+    if (!opt.dump_config.empty()) {
+        std::printf("# sage_icp_kitti %s: configuration '%s' (read back with --config-file)\n%s",
+                    SAGE_ICP_VERSION, opt.config.c_str(), settings.yaml.c_str());
+        return 0;
+    }
+    if (opt.output_dir.empty() && settings.file) opt.output_dir = settings.file->out_dir;
+    if (opt.output.empty() && opt.output_dir.empty()) {
+        throw std::invalid_argument("give --output POSES.txt or --output-dir DIR (or out_dir: in " +
+                                    opt.config_file + ")");
+    }
+    Input in(opt, settings.deskew);
+    const std::unique_ptr<RunFiles> files = openOutputs(opt, settings);
+    const std::unique_ptr<sage_icp::Segmenter> segmenter = loadSegmenter(in);
+    RunRecord record;
+    sage_icp::visitConfiguration<sage_icp::io::KittiPoint>(
+        opt.config, opt.preset, [&](auto &preset) {
+            using Pipeline = std::decay_t<decltype(preset)>;
+            Pipeline pipeline(effectiveConfig(preset.config(), opt, settings.file.get()));
+            if (UsesLabels<Pipeline>::value && in.labels == "none") warnUnlabelled(opt);
+            if (opt.initial_motion != 0.0) {
+                pipeline.setMotionPrior(
+                    Eigen::Isometry3d(Eigen::Translation3d(opt.initial_motion, 0.0, 0.0)));
             }
-            std::printf("final_position_error_m=%.4f\n", final_error);
-            const bool segments = summary.segments > 0;
-            metrics["kitti_translation_error_percent"] =
-                segments ? number(summary.translation_error_percent) : nlohmann::json();
-            metrics["kitti_rotation_error_deg_per_100m"] =
-                segments ? number(summary.rotation_error_deg_per_100m) : nlohmann::json();
-            metrics["kitti_segments"] = summary.segments;
-            metrics["ate_rmse_m"] = number(ateRmse(gt, result));
-            metrics["ate_alignment"] = "none (both trajectories start at the first frame's pose)";
-            metrics["final_position_error_m"] = number(final_error);
-        }
-        if (!segmentation_ms.empty()) {
-            std::printf("segmentation_ms mean=%.3f median=%.3f (%s)\n", mean(segmentation_ms),
-                        percentile(segmentation_ms, 0.5), segmenter->name().c_str());
-        }
-        std::printf("frames=%zu mean_ms=%.3f median_ms=%.3f p95_ms=%.3f\n", ms.size(), mean(ms),
-                    percentile(ms, 0.5), percentile(ms, 0.95));
-        if (files) {
-            metrics["timing_ms"] = {{"mean", number(mean(ms))},
-                                    {"median", number(percentile(ms, 0.5))},
-                                    {"p95", number(percentile(ms, 0.95))},
-                                    {"stages_mean",
-                                     {{"preprocess", number(pre.first)},
-                                      {"dynamic_removal", number(rdi.first)},
-                                      {"downsample", number(down.first)},
-                                      {"registration", number(reg.first)},
-                                      {"map_update", number(map.first)}}}};
-            if (!segmentation_ms.empty()) {
-                metrics["timing_ms"]["segmentation_mean"] = number(mean(segmentation_ms));
-            }
-            metrics["status"] = statuses;
-            const fs::path json_file = files->dir / "metrics.json";
-            std::ofstream json = openOutput(json_file);
-            json << metrics.dump(2) << "\n";
-            flushOutput(json, json_file);
-        }
+            runFrames(pipeline, in, segmenter.get(), files.get(), record);
+            if (!opt.save_map.empty()) saveMap(pipeline, opt.save_map);
+        });
+    const auto result =
+        in.camera ? sage_icp::io::toCameraFrame(record.poses, in.seq.Tr()) : record.poses;
+    if (!opt.output.empty()) sage_icp::io::writeKittiPoses(opt.output, result);
+    const Evaluation e = evaluate(in, result);
+    printSummary(opt, in, record, e, segmenter ? segmenter->name() : "");
+    if (files) {
+        const fs::path json_file = files->dir / "metrics.json";
+        std::ofstream json = openOutput(json_file);
+        json << metricsJson(opt, in, record, e).dump(2) << "\n";
+        flushOutput(json, json_file);
+    }
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char **argv) {
+    const Options opt = parse(argc, argv);
+    try {
+        return run(opt);
     } catch (const std::invalid_argument &e) {
         std::fprintf(stderr, "sage_icp_kitti: %s\n", e.what());
         return 2;
@@ -603,5 +730,4 @@ int main(int argc, char **argv) {
         std::fprintf(stderr, "sage_icp_kitti: %s\n", e.what());
         return 1;
     }
-    return 0;
 }

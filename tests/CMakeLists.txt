@@ -28,9 +28,11 @@ target_compile_definitions(sage_icp_tests PRIVATE
 catch_discover_tests(sage_icp_tests TEST_SPEC "~[long]" WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 # Long runs (Catch tag [long]: odometry over hundreds of frames, statistics over many simulated
 # scans) carry the ctest label `long`, so that the sanitizer job, where they take 15-20x their
-# normal time, can leave them out (-LE long); shorter tests cover the same code.
+# normal time, can leave them out (-LE long); shorter tests cover the same code. Their COST makes
+# ctest start them first: the 1000-frame highway run alone takes most of the suite's wall time,
+# and started last it ran with the other core idle (about 80 s more on 2 cores).
 catch_discover_tests(sage_icp_tests TEST_SPEC "[long]" WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
-  PROPERTIES LABELS long)
+  PROPERTIES LABELS long COST 1000)
 
 # Packaging: a consumer against the installed package (which also installs the tools built), and
 # one vendoring this checkout.
@@ -59,7 +61,8 @@ set(SAGE_ICP_NEAR_MISS_MESSAGES
     "declares reports_reuse_radius but has no"
     "DownsamplePolicy declares takes_threads but has no"
     "MapPolicy: needs `bool empty"
-    "DynamicPolicy: needs a constructor `\\(const Setting &, double max_range\\)`")
+    "DynamicPolicy: needs a constructor `\\(const Setting &, double max_range\\)`"
+    "forEachCandidate: the callback returns void")
 set(near_miss_case 0)
 foreach(message IN LISTS SAGE_ICP_NEAR_MISS_MESSAGES)
   math(EXPR near_miss_case "${near_miss_case} + 1")

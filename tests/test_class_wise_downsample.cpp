@@ -16,6 +16,7 @@
 #include "test_support.hpp"
 
 using sage_icp::ClassWiseVoxelDownsample;
+using sage_icp::downsampled;
 using sage_icp::LabelledCloud;
 using sage_icp::SemanticKittiLabels;
 using sage_icp::UniformVoxelDownsample;
@@ -50,7 +51,7 @@ TEST_CASE("ClassWiseVoxelDownsample: one point per voxel of each group's own siz
     ClassWiseVoxelDownsample ds;  // Table I KITTI sizes
     const std::vector<double> sizes = ds.setting().voxel_sizes;
     for (double scale : {0.5, 1.5}) {
-        const LabelledCloud out = ds.apply(in, scale, 1.0, labels);
+        const LabelledCloud out = downsampled(ds, in, scale, 1.0, labels);
         // Expected: the first point of every (group, voxel) in input order.
         std::map<std::pair<int, std::array<int, 3>>, std::size_t> first;
         for (std::size_t i = 0; i < in.size(); ++i) {
@@ -89,8 +90,8 @@ TEST_CASE("ClassWiseVoxelDownsample: a single group at v equals UniformVoxelDown
     ClassWiseVoxelDownsample classwise(s);
     UniformVoxelDownsample uniform;
     for (double scale : {0.5, 1.5}) {
-        const LabelledCloud a = classwise.apply(in, scale, 0.8, ignore);
-        const LabelledCloud b = uniform.apply(in, scale, 0.8, ignore);
+        const LabelledCloud a = downsampled(classwise, in, scale, 0.8, ignore);
+        const LabelledCloud b = downsampled(uniform, in, scale, 0.8, ignore);
         CHECK(a.points == b.points);
         CHECK(a.labels == b.labels);
     }
@@ -108,12 +109,12 @@ TEST_CASE("ClassWiseVoxelDownsample: a pole inside building voxels survives", "[
     const auto poles = [](const LabelledCloud &c) {
         return std::count(c.labels.begin(), c.labels.end(), sage_icp::Label{80});
     };
-    const LabelledCloud uniform_frame = UniformVoxelDownsample().apply(in, 0.5, 1.0, labels);
+    const LabelledCloud uniform_frame = downsampled(UniformVoxelDownsample(), in, 0.5, 1.0, labels);
     const LabelledCloud uniform_source =
-        UniformVoxelDownsample().apply(uniform_frame, 1.5, 1.0, labels);
+        downsampled(UniformVoxelDownsample(), uniform_frame, 1.5, 1.0, labels);
     ClassWiseVoxelDownsample classwise;
-    const LabelledCloud frame = classwise.apply(in, 0.5, 1.0, labels);
-    const LabelledCloud source = classwise.apply(frame, 1.5, 1.0, labels);
+    const LabelledCloud frame = downsampled(classwise, in, 0.5, 1.0, labels);
+    const LabelledCloud source = downsampled(classwise, frame, 1.5, 1.0, labels);
     CHECK(poles(uniform_source) == 0);
     CHECK(poles(source) >= 1);
     // Object voxels are 1.5 * 0.8 m: a 4 m pole keeps one point per 1.2 m cell it crosses.
@@ -133,8 +134,10 @@ TEST_CASE("Downsampling reuses its scratch without changing a result", "[downsam
         for (const double scale : {0.5, 1.5}) {
             classwise.apply(in, scale, 1.0, labels, out_c);
             uniform.apply(in, scale, 1.0, labels, out_u);
-            const LabelledCloud fresh_c = ClassWiseVoxelDownsample().apply(in, scale, 1.0, labels);
-            const LabelledCloud fresh_u = UniformVoxelDownsample().apply(in, scale, 1.0, labels);
+            const LabelledCloud fresh_c =
+                downsampled(ClassWiseVoxelDownsample(), in, scale, 1.0, labels);
+            const LabelledCloud fresh_u =
+                downsampled(UniformVoxelDownsample(), in, scale, 1.0, labels);
             INFO("n = " << n << ", scale " << scale);
             CHECK(out_c.points == fresh_c.points);
             CHECK(out_c.labels == fresh_c.labels);
@@ -313,7 +316,7 @@ TEST_CASE("ClassWiseVoxelDownsample: bad voxel sizes are refused", "[downsample]
     s.voxel_sizes = {0.6, 0.9};
     ClassWiseVoxelDownsample two(s);
     const LabelledCloud in = randomCloud(10, {40}, 4);
-    CHECK_THROWS_WITH(two.apply(in, 0.5, 1.0, SemanticKittiLabels()),
+    CHECK_THROWS_WITH(downsampled(two, in, 0.5, 1.0, SemanticKittiLabels()),
                       Catch::Contains("2 voxel sizes for a label policy with 6 groups"));
 }
 
@@ -331,7 +334,7 @@ struct Survival {
 template <class Downsample>
 LabelledCloud twoPasses(Downsample ds, const LabelledCloud &cloud) {
     const SemanticKittiLabels labels;
-    return ds.apply(ds.apply(cloud, 0.5, 1.0, labels), 1.5, 1.0, labels);
+    return downsampled(ds, downsampled(ds, cloud, 0.5, 1.0, labels), 1.5, 1.0, labels);
 }
 
 void survival(const LabelledCloud &cloud,

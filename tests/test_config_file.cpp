@@ -268,6 +268,11 @@ TEST_CASE("a configuration file refuses bad names and lists naming the line and 
                         "got the string \"44\""));
     CHECK_THAT(readError(tmp.path, "point_to_plane:\n  classes: [[40]]\n"),
                Contains(":2: setting 'point_to_plane.classes': element 0 must be an integer"));
+    // An unknown key is called unknown whatever its value (not a value of the wrong type).
+    CHECK_THAT(readError(tmp.path, "data:\n  max_range: 80\n  out_dir: results\n"),
+               Contains(":3: setting 'data.out_dir': unknown (known: data.max_range"));
+    CHECK_THAT(readError(tmp.path, "mapping:\n  voxel: [1]\n"),
+               Contains(":2: setting 'mapping.voxel': unknown (known: "));
     // Apply-time errors: a name the enumeration lacks, a label id out of range.
     const auto applyError = [&](const std::string &name, const std::string &yaml) {
         const auto file = readYaml(tmp.path, yaml);

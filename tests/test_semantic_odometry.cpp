@@ -24,9 +24,14 @@ TEST_CASE("presets: every name builds its composition, unknown names are listed"
           "sage-ground-plane"}) {
         CHECK(std::count(names.begin(), names.end(), expected) == 1);
     }
+    PresetOptions options;
+    options.max_range = 80.0;
+    options.min_range = 5.0;
+    options.kitti_vertical_correction = true;
+    options.num_threads = 1;
     std::set<std::string> visited;
     for (const auto &name : names) {
-        visitConfiguration<P>(name, {80.0, 5.0, true, 1}, [&](auto &pipeline) {
+        visitConfiguration<P>(name, options, [&](auto &pipeline) {
             using Pipeline = std::decay_t<decltype(pipeline)>;
             using Config = typename Pipeline::Config;
             const Config &c = pipeline.config();

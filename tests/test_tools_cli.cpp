@@ -441,4 +441,28 @@ TEST_CASE("sage_icp_kitti --dump-config reads back to the same run; --output-dir
     CHECK_THAT(readText(tmp.path / "near" / "config.yaml"), Contains("max_range: 12.0 "));
     CHECK(readText(tmp.path / "near" / "poses_kitti.txt") !=
           readText(tmp.path / "kiss_by_name" / "poses_kitti.txt"));
+
+    // KISS-ICP's out_dir is the results folder when --output-dir is not given; the flag wins.
+    const fs::path results = tmp.path / "results";
+    const fs::path out_dir = tmp.path / "out_dir.yaml";
+    writeBytes(out_dir, "out_dir: " + results.string() + "\nconfiguration: kiss\n");
+    const auto from_file = runTool(
+        tool + " " + seq.string() + " --threads 1 --config-file " + out_dir.string(), tmp.path);
+    INFO(from_file.err);
+    REQUIRE(from_file.code == 0);
+    CHECK(readText(results / "poses_kitti.txt") ==
+          readText(tmp.path / "kiss_by_name" / "poses_kitti.txt"));
+    fs::remove_all(results);
+    const auto flag_wins =
+        runTool(tool + " " + seq.string() + " --threads 1 --config-file " + out_dir.string() +
+                    " --output-dir " + (tmp.path / "flag").string(),
+                tmp.path);
+    REQUIRE(flag_wins.code == 0);
+    CHECK(fs::exists(tmp.path / "flag" / "poses_kitti.txt"));
+    CHECK_FALSE(fs::exists(results));
+    // Neither a flag nor out_dir: refused, naming both ways.
+    const auto none =
+        runTool(tool + " " + seq.string() + " --config-file " + file.string(), tmp.path);
+    CHECK(none.code == 2);
+    CHECK_THAT(none.err, Contains("out_dir: in " + file.string()));
 }

@@ -185,7 +185,9 @@ inline void flatten(const YAML::Node &node,
             throw ConfigFileError(file.path, line, "setting '" + key + "': no value");
         }
         const SettingInfo *info = findSetting(key);
-        const SettingKind kind = info != nullptr ? info->kind : SettingKind::kScalar;
+        // An unknown key is named as such, whatever its value (not as a value of the wrong type).
+        if (info == nullptr) throw ConfigFileError(file.path, line, unknownSetting(key).what());
+        const SettingKind kind = info->kind;
         if (kind == SettingKind::kIntegerList) {
             if (!value.IsSequence()) {
                 throw ConfigFileError(

@@ -174,22 +174,4 @@ void preprocess(const PointT *points,
     stats.kept = out.size();
 }
 
-/// As above, into a new cloud (allocating every call).
-template <class PointT, class Labels>
-LabelledCloud preprocess(const PointT *points,
-                         std::size_t n,
-                         const std::uint32_t *labels,
-                         const double *times,
-                         const Eigen::Isometry3d &last_delta,
-                         const PreprocessSetting &setting,
-                         const Labels &label_policy,
-                         PreprocessStats &stats,
-                         int num_threads = 1) {
-    LabelledCloud out;
-    detail::PreprocessBuffers buffers;
-    preprocess(points, n, labels, times, last_delta, setting, label_policy, stats, out, buffers,
-               num_threads);
-    return out;
-}
-
 }  // namespace sage_icp

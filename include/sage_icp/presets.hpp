@@ -306,7 +306,17 @@ inline std::vector<std::string> configurationNames() {
 }
 
 namespace detail {
-[[noreturn]] inline void unknownConfiguration(const std::string &name) {
+/// Calls f(preset) for the table's row named `name`; throws std::invalid_argument listing the
+/// known names when there is none. The one lookup behind visitConfiguration and presetConfig.
+template <class PointT, class F>
+void forPreset(const std::string &name, F &&f) {
+    bool found = false;
+    forEachPreset<PointT>([&](const auto &preset) {
+        if (found || name != preset.name) return;
+        found = true;
+        f(preset);
+    });
+    if (found) return;
     std::string known;
     for (const auto &n : configurationNames()) known += (known.empty() ? "" : ", ") + n;
     throw std::invalid_argument("unknown configuration '" + name + "' (known: " + known + ")");
@@ -318,14 +328,10 @@ namespace detail {
 /// std::invalid_argument listing the known ones.
 template <class PointT, class Visitor>
 void visitConfiguration(const std::string &name, const PresetOptions &options, Visitor &&visit) {
-    bool found = false;
-    forEachPreset<PointT>([&](const auto &preset) {
-        if (found || name != preset.name) return;
-        found = true;
+    detail::forPreset<PointT>(name, [&](const auto &preset) {
         typename std::decay_t<decltype(preset)>::pipeline_type pipeline(preset.config(options));
         visit(pipeline);
     });
-    if (!found) detail::unknownConfiguration(name);
 }
 
 /// The settings of configuration `name`, whose composition must be Pipeline (e.g.
@@ -334,14 +340,10 @@ void visitConfiguration(const std::string &name, const PresetOptions &options, V
 template <class Pipeline, class PointT = typename Pipeline::point_type>
 typename Pipeline::Config presetConfig(const std::string &name, const PresetOptions &options) {
     std::optional<typename Pipeline::Config> config;
-    bool found = false;
-    forEachPreset<PointT>([&](const auto &preset) {
-        if (found || name != preset.name) return;
-        found = true;
+    detail::forPreset<PointT>(name, [&](const auto &preset) {
         using Candidate = typename std::decay_t<decltype(preset)>::pipeline_type;
         if constexpr (std::is_same_v<Candidate, Pipeline>) config = preset.config(options);
     });
-    if (!found) detail::unknownConfiguration(name);
     if (!config) {
         throw std::invalid_argument("configuration '" + name +
                                     "' is not of the requested composition");

@@ -270,6 +270,15 @@ inline std::vector<SettingInfo> settingKeys() {
 }
 
 /// The key's entry of the table, or nullptr for an unknown key.
+/// The error for a key that is in no section of the table, listing the known keys.
+inline SettingError unknownSetting(const std::string &key) {
+    std::string known;
+    for (const SettingInfo &info : detail::kSettingTable) {
+        known += (known.empty() ? "" : ", ") + std::string(info.key);
+    }
+    return SettingError(key, "unknown (known: " + known + ")");
+}
+
 inline const SettingInfo *findSetting(const std::string &key) {
     for (const SettingInfo &info : detail::kSettingTable) {
         if (key == info.key) return &info;
@@ -523,13 +532,7 @@ void applySetting(Config &config, const std::string &key, const SettingValue &va
         }
         detail::assignSetting(info, field, value);
     });
-    if (!found) {
-        std::string known;
-        for (const SettingInfo &info : detail::kSettingTable) {
-            known += (known.empty() ? "" : ", ") + std::string(info.key);
-        }
-        throw SettingError(key, "unknown (known: " + known + ")");
-    }
+    if (!found) throw unknownSetting(key);
 }
 
 /// The value of `key` in `config`, or false when it is not part of the composition. Unknown keys

@@ -71,6 +71,14 @@ using Pipeline = SageICP<Eigen::Vector3d,
                          NearestNeighbor,
                          VoxelHashMap,
                          Dynamic>;
+#elif NEAR_MISS == 5
+// A map search whose callback returns its distance bound as a float: it would compile and
+// silently visit every one of the 27 voxels.
+inline double search(const VoxelHashMap &map) {
+    return map.forEachCandidate(Eigen::Vector3d::Zero(),
+                                [](const Eigen::Vector3d &, Label) { return 1.0f; });
+}
+using Pipeline = KissICP<Eigen::Vector3d>;
 #endif
 
 static_assert(sizeof(Pipeline) > 0);

@@ -68,8 +68,13 @@ class VoxelStore {
     /// that has the same candidates (detail/candidate_reuse.hpp builds on it).
     template <typename F>
     double forEachCandidate(const Eigen::Vector3d &p, F &&f) const {
-        constexpr bool kPrunes =
-            std::is_same_v<std::invoke_result_t<F &, const Eigen::Vector3d &, Label>, double>;
+        using Returned = std::invoke_result_t<F &, const Eigen::Vector3d &, Label>;
+        constexpr bool kPrunes = std::is_same_v<Returned, double>;
+        // A callback that returns something else (a float bound, a bool) would silently lose
+        // the pruning: refused instead.
+        static_assert(kPrunes || std::is_void_v<Returned>,
+                      "forEachCandidate: the callback returns void (visit every candidate) or "
+                      "double (the squared-distance bound of what is still useful)");
         const Voxel c = toVoxel(p, voxel_size_);
         // Distance from p to the lower and upper faces of its voxel along each axis.
         const Eigen::Vector3d low = p - c.cast<double>() * voxel_size_;

@@ -20,6 +20,7 @@
 #include "sage_icp/detail/first_point_per_voxel.hpp"
 #include "sage_icp/detail/setting_check.hpp"
 #include "sage_icp/labelled_cloud.hpp"
+#include "sage_icp/policies/downsampled.hpp"
 
 namespace sage_icp {
 
@@ -86,16 +87,6 @@ class ClassWiseVoxelDownsample {
             detail::firstPointPerVoxel(in, members_[g].data(), members_[g].size(), scale * size,
                                        scratch_[g], out, threads);
         }
-    }
-
-    template <class Labels>
-    LabelledCloud apply(const LabelledCloud &in,
-                        double scale,
-                        double voxel_size,
-                        const Labels &labels) {
-        LabelledCloud out;
-        apply(in, scale, voxel_size, labels, out);
-        return out;
     }
 
     const Setting &setting() const { return setting_; }

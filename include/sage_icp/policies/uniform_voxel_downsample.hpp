@@ -10,12 +10,13 @@
 // `scale` is 0.5 for the map frame and 1.5 for the registered source (KISS-ICP's choice);
 // `voxel_size` is the pipeline's voxel size, which a policy may replace with its own sizes.
 // apply is not const: a policy may keep scratch tables between calls (so one object must not be
-// used from two threads at once). The policies here also offer `LabelledCloud apply(in, scale,
-// voxel_size, labels)` for convenience.
+// used from two threads at once). downsampled(policy, in, scale, voxel_size, labels)
+// (policies/downsampled.hpp) returns a new cloud instead.
 #pragma once
 
 #include "sage_icp/detail/first_point_per_voxel.hpp"
 #include "sage_icp/labelled_cloud.hpp"
+#include "sage_icp/policies/downsampled.hpp"
 
 namespace sage_icp {
 
@@ -41,16 +42,6 @@ class UniformVoxelDownsample {
         out.clear();
         detail::firstPointPerVoxel(in, nullptr, in.size(), scale * voxel_size, scratch_, out,
                                    threads);
-    }
-
-    template <class Labels>
-    LabelledCloud apply(const LabelledCloud &in,
-                        double scale,
-                        double voxel_size,
-                        const Labels &labels) {
-        LabelledCloud out;
-        apply(in, scale, voxel_size, labels, out);
-        return out;
     }
 
   private:
