@@ -1,9 +1,8 @@
 // RDI (detectDynamicInstances, paper Sec. III-B) swept over the scan size, on 1 and 2 threads, and
-// the k-d tree it builds: detail::StaticNeighbourhood (the static points near any vehicle point,
-// then a nanoflann tree over them; the tree holds a few percent of the scan), and, to show the
-// tree's own growth, a nanoflann build of the same type (L2_Simple, 3-D, uint32 indices, leaf
-// size 10; mirrored here because StaticNeighbourhood's Tree typedef is private) over N static
-// points. Inputs: simulated urban scans with ground-truth labels, preprocessed with
+// the neighbourhood it builds: detail::StaticNeighbourhood (the static points near any vehicle
+// point, then a cell index over them for the paper's rule; a few percent of the scan), and, to
+// show a k-d tree's own growth (the reference-count rule builds one), a nanoflann build of
+// PointVectorTree (L2_Simple, 3-D, uint32 indices, leaf size 10) over N static points. Inputs: simulated urban scans with ground-truth labels, preprocessed with
 // SemanticKittiLabels (about 122k points per scan, of which ~1.6 % vehicle points), subsampled or
 // concatenated (world frame) to 8k..128k points (bench_fixtures.hpp). RDI uses its defaults
 // (kLandmarkRatio, d_r 0.5 m widened up to 2 m, theta0 0.5). The 2-thread variant is timed on the
@@ -70,7 +69,7 @@ void BM_StaticNeighbourhoodBuild(benchmark::State &state) {
     state.counters["tree_points"] = static_cast<double>(tree_points);
 }
 
-using Adaptor = sage_icp::detail::PointVectorAdaptor;  // the tree RDI builds
+using Adaptor = sage_icp::detail::PointVectorAdaptor;  // the tree of the reference-count rule
 using Tree = sage_icp::detail::PointVectorTree;
 
 /// N static (non-zero, non-vehicle) points of the sized scans, in scan order.

@@ -28,11 +28,11 @@ target_compile_definitions(sage_icp_tests PRIVATE
 catch_discover_tests(sage_icp_tests TEST_SPEC "~[long]" WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 # Long runs (Catch tag [long]: odometry over hundreds of frames, statistics over many simulated
 # scans) carry the ctest label `long`, so that the sanitizer job, where they take 15-20x their
-# normal time, can leave them out (-LE long); shorter tests cover the same code. Their COST makes
-# ctest start them first: the 1000-frame highway run alone takes most of the suite's wall time,
-# and started last it ran with the other core idle (about 80 s more on 2 cores).
+# normal time, can leave them out (-LE long); shorter tests cover the same code. (Not started
+# first with a COST: the 1000-frame highway run uses both cores when it runs last, and started
+# first beside the rest it took 428 s instead of 280, and the suite 428 s instead of 292.)
 catch_discover_tests(sage_icp_tests TEST_SPEC "[long]" WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
-  PROPERTIES LABELS long COST 1000)
+  PROPERTIES LABELS long)
 
 # Packaging: a consumer against the installed package (which also installs the tools built), and
 # one vendoring this checkout.

@@ -184,8 +184,8 @@ DynamicRemovalResult detectDynamicInstances(const LabelledCloud &cloud,
     };
     {
         const double r = ratio ? setting.search_radius : setting.reference_radius;
-        const detail::StaticNeighbourhood near(cloud, labels,
-                                               pointsOf([](std::size_t) { return true; }), r);
+        const detail::StaticNeighbourhood near(
+            cloud, labels, pointsOf([](std::size_t) { return true; }), r, !ratio);
         detail::parallelFor(clusters.count(), num_threads, [&](std::size_t c) {
             if (members[c].empty()) return;
             DynamicInstance &inst = decided[c];

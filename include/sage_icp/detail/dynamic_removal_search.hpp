@@ -1,9 +1,18 @@
-// The static-point neighbourhood queries of RDI (dynamic_instance_removal.hpp): a nanoflann k-d
-// tree over the static points that lie near some vehicle point, and the two counting rules.
-// Only static points in the 27 cells (edge = the search radius) around a vehicle point's cell can
-// be within the radius of it, so the tree holds just those: typically a few percent of the scan.
+// The static-point neighbourhood queries of RDI (dynamic_instance_removal.hpp): the static points
+// that lie near some vehicle point, and the two counting rules. Only static points in the 27 cells
+// (edge = the search radius) around a vehicle point's cell can be within the radius of it, so the
+// neighbourhood holds just those: typically a few percent of the scan.
+//  - countUnique (the paper's rule) asks, for each static point near the instance, whether some
+//    instance point lies within the radius (a grid of the instance's points, first hit wins). A
+//    radius search per instance point instead met every static point once per instance point
+//    near it: with noisy labels, instances spread over dense ground and that multiplicity made
+//    RDI most of a frame's time (bench/RESULTS.md, issue 15).
+//  - countWithMultiplicity (the reference code's rule) counts with multiplicity by definition: a
+//    nanoflann radius search per instance point, on a k-d tree built only for that rule.
+// Both compare nanoflann's squared distance (d0^2 + d1^2 + d2^2, in that order) with radius^2.
 #pragma once
 
+#include <tsl/robin_map.h>
 #include <tsl/robin_set.h>
 
 #include <nanoflann.hpp>
@@ -40,14 +49,66 @@ using PointVectorTree =
                                         3,
                                         std::uint32_t>;
 
+/// nanoflann's L2_Simple_Adaptor distance, term by term in its order (so that a grid search and
+/// the k-d tree agree to the last bit on which points are within a radius).
+inline double squaredDistance(const Eigen::Vector3d &a, const Eigen::Vector3d &b) {
+    double result = 0.0;
+    for (int i = 0; i < 3; ++i) {
+        const double diff = a[i] - b[i];
+        result += diff * diff;
+    }
+    return result;
+}
+
+/// Points grouped by cell (counting sort, stable): the members of a cell are contiguous.
+class CellIndex {
+  public:
+    CellIndex(const std::vector<Eigen::Vector3d> &points, double cell) : cell_(cell) {
+        std::vector<std::uint32_t> id(points.size());
+        for (std::size_t i = 0; i < points.size(); ++i) {
+            const auto [it, inserted] = cells_.insert(
+                {toVoxel(points[i], cell_), static_cast<std::uint32_t>(start_.size())});
+            if (inserted) start_.push_back(0);
+            id[i] = it->second;
+        }
+        std::vector<std::uint32_t> count(start_.size() + 1, 0);
+        for (const std::uint32_t c : id) ++count[c + 1];
+        for (std::size_t c = 1; c < count.size(); ++c) count[c] += count[c - 1];
+        start_.assign(count.begin(), count.end());
+        members_.resize(points.size());
+        for (std::size_t i = 0; i < points.size(); ++i) {
+            members_[count[id[i]]++] = static_cast<std::uint32_t>(i);
+        }
+    }
+
+    double cellSize() const { return cell_; }
+    /// Calls f(member index) for the members of `cell` (none when it is empty).
+    template <class F>
+    bool forEachIn(const Voxel &cell, F &&f) const {
+        const auto it = cells_.find(cell);
+        if (it == cells_.end()) return true;
+        for (std::uint32_t k = start_[it->second]; k < start_[it->second + 1]; ++k) {
+            if (!f(members_[k])) return false;
+        }
+        return true;
+    }
+
+  private:
+    double cell_;
+    tsl::robin_map<Voxel, std::uint32_t, VoxelHash> cells_;
+    std::vector<std::uint32_t> start_, members_;
+};
+
 class StaticNeighbourhood {
   public:
     /// Static points: non-zero labels that are not dynamic. `max_radius` bounds every later query.
+    /// `with_multiplicity`: countWithMultiplicity will be asked (it needs a k-d tree).
     template <class Labels>
     StaticNeighbourhood(const LabelledCloud &cloud,
                         const Labels &labels,
                         const std::vector<Eigen::Vector3d> &vehicle_points,
-                        double max_radius)
+                        double max_radius,
+                        bool with_multiplicity = false)
         : max_radius_(max_radius), adaptor_{points_} {
         tsl::robin_set<Voxel, VoxelHash> vehicle_cells, near_cells;
         for (const auto &p : vehicle_points) vehicle_cells.insert(toVoxel(p, max_radius));
@@ -65,8 +126,12 @@ class StaticNeighbourhood {
             points_.push_back(cloud.points[i]);
             landmark_.push_back(labels.isLandmark(l) ? 1 : 0);
         }
-        tree_ = std::make_unique<PointVectorTree>(3, adaptor_,
-                                                  nanoflann::KDTreeSingleIndexAdaptorParams(10));
+        if (with_multiplicity) {
+            tree_ = std::make_unique<PointVectorTree>(
+                3, adaptor_, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+        } else {
+            grid_ = std::make_unique<CellIndex>(points_, max_radius);
+        }
     }
 
     std::size_t size() const { return points_.size(); }
@@ -77,12 +142,42 @@ class StaticNeighbourhood {
                      std::size_t &num_static,
                      std::size_t &num_landmark) const {
         check(radius);
-        std::vector<std::uint8_t> seen(points_.size(), 0);
-        UniqueHits hits{radius * radius, seen, landmark_};
-        for (const auto &q : queries)
-            tree_->findNeighbors(hits, q.data(), nanoflann::SearchParams());
-        num_static = hits.total;
-        num_landmark = hits.landmarks;
+        if (!grid_) throw std::logic_error("dynamic_removal_search.hpp: built for multiplicity");
+        num_static = num_landmark = 0;
+        const double radius2 = radius * radius;
+        // Each static cell that can hold a point within `radius` of a query, once.
+        tsl::robin_set<Voxel, VoxelHash> query_cells, near_cells;
+        for (const auto &q : queries) query_cells.insert(toVoxel(q, grid_->cellSize()));
+        for (const Voxel &c : query_cells) {
+            for (int dx = -1; dx <= 1; ++dx) {
+                for (int dy = -1; dy <= 1; ++dy) {
+                    for (int dz = -1; dz <= 1; ++dz) near_cells.insert(c + Voxel(dx, dy, dz));
+                }
+            }
+        }
+        const CellIndex instance(queries, radius);
+        for (const Voxel &c : near_cells) {
+            grid_->forEachIn(c, [&](std::uint32_t i) {
+                const Eigen::Vector3d &p = points_[i];
+                const Voxel home = toVoxel(p, radius);
+                bool near = false;
+                for (int dx = -1; dx <= 1 && !near; ++dx) {
+                    for (int dy = -1; dy <= 1 && !near; ++dy) {
+                        for (int dz = -1; dz <= 1 && !near; ++dz) {
+                            instance.forEachIn(home + Voxel(dx, dy, dz), [&](std::uint32_t k) {
+                                near = squaredDistance(queries[k], p) < radius2;
+                                return !near;
+                            });
+                        }
+                    }
+                }
+                if (near) {
+                    ++num_static;
+                    num_landmark += landmark_[i];
+                }
+                return true;
+            });
+        }
     }
 
     /// Static and landmark points within `radius` of each query, summed over the queries.
@@ -91,6 +186,8 @@ class StaticNeighbourhood {
                                std::size_t &num_static,
                                std::size_t &num_landmark) const {
         check(radius);
+        if (!tree_)
+            throw std::logic_error("dynamic_removal_search.hpp: built without multiplicity");
         AllHits hits{radius * radius, landmark_};
         for (const auto &q : queries)
             tree_->findNeighbors(hits, q.data(), nanoflann::SearchParams());
@@ -100,22 +197,6 @@ class StaticNeighbourhood {
 
   private:
     // nanoflann result sets (radius search with a callback): distances are squared.
-    struct UniqueHits {
-        double radius2;
-        std::vector<std::uint8_t> &seen;
-        const std::vector<std::uint8_t> &landmark;
-        std::size_t total = 0, landmarks = 0;
-        bool addPoint(double d2, std::uint32_t i) {
-            if (d2 < radius2 && !seen[i]) {
-                seen[i] = 1;
-                ++total;
-                landmarks += landmark[i];
-            }
-            return true;
-        }
-        double worstDist() const { return radius2; }
-        bool full() const { return true; }
-    };
     struct AllHits {
         double radius2;
         const std::vector<std::uint8_t> &landmark;
@@ -142,7 +223,8 @@ class StaticNeighbourhood {
     std::vector<Eigen::Vector3d> points_;
     std::vector<std::uint8_t> landmark_;
     PointVectorAdaptor adaptor_;
-    std::unique_ptr<PointVectorTree> tree_;
+    std::unique_ptr<PointVectorTree> tree_;  ///< with_multiplicity only
+    std::unique_ptr<CellIndex> grid_;        ///< otherwise
 };
 
 /// The points of `instance` within `depth` [m] of each end of its horizontal principal axis (the
