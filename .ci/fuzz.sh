@@ -28,7 +28,11 @@ BUILD="${FUZZ_BUILD_DIR:-$ROOT/build-fuzz}"
 SECONDS_EACH="${FUZZ_SECONDS:-22}"
 DATA="${SAGE_ICP_DATA_DIR:-$ROOT/../shared/data}"
 HARNESSES=("$@")
+TARGETS=("$@")
 if [ ${#HARNESSES[@]} -eq 0 ]; then
+    # All of them: one target depending on every harness, so that make builds two at a time (make
+    # builds the targets of one `--target a b c` call one after another: 3.3 min instead of ~2).
+    TARGETS=(sage_icp_fuzzers)
     HARNESSES=(fuzz_kitti_scan fuzz_kitti_labels fuzz_kitti_poses fuzz_kitti_calib
                fuzz_kitti_times fuzz_kitti_sequence fuzz_pcd fuzz_ply fuzz_kiss_icp
                fuzz_sage_icp fuzz_segmenter_config fuzz_config_file)
@@ -41,7 +45,7 @@ need_packages cmake make clang libclang-rt-14-dev libeigen3-dev libnanoflann-dev
     libyaml-cpp-dev
 
 cmake -S "$ROOT/tests/fuzz" -B "$BUILD" -DCMAKE_CXX_COMPILER="${FUZZ_CXX:-clang++}" > /dev/null
-cmake --build "$BUILD" -j2 --target "${HARNESSES[@]}"
+cmake --build "$BUILD" -j2 --target "${TARGETS[@]}"
 
 # ---- seed corpora (regenerated every run; the grown corpus is kept beside them) ----
 SEQ="$DATA/kitti/sequences/00"

@@ -7,7 +7,11 @@
 #   .ci/sanitizers.sh tsan       # only TSan
 #
 # asan: GCC (CXX_ASAN, default g++), -fsanitize=address,undefined,float-cast-overflow (GCC leaves
-#       the out-of-range float -> int conversion out of "undefined") -fno-omit-frame-pointer
+#       the out-of-range float -> int conversion out of "undefined") -fno-sanitize=alignment,null
+#       (UBSan's checks on every member access and reference binding: they took 52 of the 134 s
+#       that test_config_file.cpp took to compile, measured 2026-12-17; a null dereference still
+#       stops the run as ASan's SEGV, and the fuzz job, whose harnesses drive the readers and both
+#       pipelines, keeps clang's full -fsanitize=undefined with both checks) -fno-omit-frame-pointer
 #       -fno-sanitize-recover=all, -O1 -g1 (line tables: enough for the reports' stack traces,
 #       and quicker to build than -g) with assertions on (Eigen's included), in build-asan.
 #       Runs every ctest test except (-LE "packaging|long|compile") the packaging ones, which build
@@ -45,7 +49,7 @@ TSAN_TESTS="${TSAN_TESTS:-[determinism],[registration],[rdi],[downsample],[pipel
 COMMON=(-DSAGE_ICP_WERROR=OFF -DSAGE_ICP_BUILD_BENCHMARKS=OFF -DSAGE_ICP_BUILD_PYTHON=OFF
         -DCMAKE_BUILD_TYPE=RelWithDebInfo
         -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1")
-SAN_ASAN="-fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer -fno-sanitize-recover=all"
+SAN_ASAN="-fsanitize=address,undefined,float-cast-overflow -fno-sanitize=alignment,null -fno-omit-frame-pointer -fno-sanitize-recover=all"
 SAN_TSAN="-fsanitize=thread -fno-omit-frame-pointer"
 
 source "$ROOT/.ci/need_packages.sh"
