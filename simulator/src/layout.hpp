@@ -65,34 +65,18 @@ class Layout {
     }
     static constexpr double kClearance = 1.6, kVehicleClearance = 1.8;
 
-    // Primitives in the anchor's frame (z absolute).
-    void box(const Anchor &a,
-             double lx,
-             double ly,
-             double hx,
-             double hy,
-             double z0,
-             double z1,
-             std::uint16_t label,
-             float intensity,
-             float porosity = 0.0f);
-    void cylinder(const Anchor &a,
-                  double lx,
-                  double ly,
-                  double r,
-                  double z0,
-                  double z1,
-                  std::uint16_t label,
-                  float intensity);
-    void ellipsoid(const Anchor &a,
-                   double lx,
-                   double ly,
-                   double r,
-                   double z0,
-                   double z1,
-                   std::uint16_t label,
-                   float intensity,
-                   float porosity);
+    // Primitives in the anchor's frame (z absolute): placed at `at`, `half` its half extents
+    // along the anchor's x and y, a vertical `span`, with the `look` a ray returns from it.
+    void box(const Anchor &a, Offset at, HalfSize half, Span span, Look look) {
+        add(Shape::kBox, a, at, half, span, look);
+    }
+    void cylinder(const Anchor &a, Offset at, double radius, Span span, Look look) {
+        add(Shape::kCylinder, a, at, HalfSize{radius, radius}, span, look);
+    }
+    /// Its centre is halfway up the span.
+    void ellipsoid(const Anchor &a, Offset at, double radius, Span span, Look look) {
+        add(Shape::kEllipsoid, a, at, HalfSize{radius, radius}, span, look);
+    }
     /// A parked or stopped vehicle centred at station s, offset u (static id). Its instance id is
     /// a function of (s, u), so it is the same in any world built over this place.
     void vehicle(const VehicleSpec &spec, double s, double u, double yaw_offset);
@@ -117,6 +101,12 @@ class Layout {
     const Path &path_;
     const CrossSection &section_;
     const RoadField &road_;
+    void add(Shape shape, const Anchor &a, Offset at, HalfSize half, Span span, Look look) {
+        const Eigen::Vector2d c = a.local(at.x, at.y);
+        // Round shapes do not turn: their yaw stays 0 (cos 1, sin 0), as before.
+        out_.push_back(makePrimitive(shape, {c.x(), c.y()}, shape == Shape::kBox ? a.yaw : 0.0,
+                                     half, span, look));
+    }
     std::vector<Primitive> &out_;
     std::unordered_set<std::int64_t> occupied_;  ///< 0.5 m cells
 };

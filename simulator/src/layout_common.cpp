@@ -87,47 +87,6 @@ bool Layout::claim(const Anchor &a,
     return true;
 }
 
-void Layout::box(const Anchor &a,
-                 double lx,
-                 double ly,
-                 double hx,
-                 double hy,
-                 double z0,
-                 double z1,
-                 std::uint16_t label,
-                 float intensity,
-                 float porosity) {
-    const Eigen::Vector2d c = a.local(lx, ly);
-    Primitive p = makeBox(c.x(), c.y(), a.yaw, hx, hy, z0, z1, label, intensity);
-    p.porosity = porosity;
-    out_.push_back(p);
-}
-
-void Layout::cylinder(const Anchor &a,
-                      double lx,
-                      double ly,
-                      double r,
-                      double z0,
-                      double z1,
-                      std::uint16_t label,
-                      float intensity) {
-    const Eigen::Vector2d c = a.local(lx, ly);
-    out_.push_back(makeCylinder(c.x(), c.y(), r, z0, z1, label, intensity));
-}
-
-void Layout::ellipsoid(const Anchor &a,
-                       double lx,
-                       double ly,
-                       double r,
-                       double z0,
-                       double z1,
-                       std::uint16_t label,
-                       float intensity,
-                       float porosity) {
-    const Eigen::Vector2d c = a.local(lx, ly);
-    out_.push_back(makeEllipsoid(c.x(), c.y(), r, z0, z1, label, intensity, porosity));
-}
-
 void Layout::vehicle(const VehicleSpec &spec, double s, double u, double yaw_offset) {
     const Anchor a = at(s, u);
     const double ground = minGroundZ(a, 0.0, 0.0, 0.5 * spec.length, 0.5 * spec.width);
@@ -148,39 +107,44 @@ void Layout::tree(const Anchor &a, double lx, double ly, Rng &rng, double scale)
     const double crown_base = rng.uniform(1.8, 2.8) * std::sqrt(scale);
     const double crown_r = rng.uniform(1.8, 3.2) * scale;
     const double crown_h = rng.uniform(2.5, 5.0) * scale;
-    cylinder(a, lx, ly, trunk_r, z, z + crown_base + 0.5 * crown_h, label::kTrunk,
-             static_cast<float>(rng.uniform(0.25, 0.35)));
-    ellipsoid(a, lx + rng.uniform(-0.3, 0.3), ly + rng.uniform(-0.3, 0.3), crown_r, z + crown_base,
-              z + crown_base + crown_h, label::kVegetation,
-              static_cast<float>(rng.uniform(0.35, 0.5)), 0.5f);
+    cylinder(a, Offset{lx, ly}, trunk_r, Span{z, z + crown_base + 0.5 * crown_h},
+             Look{label::kTrunk, static_cast<float>(rng.uniform(0.25, 0.35))});
+    // Drawn one by one in the order GCC evaluated them as arguments of one call, which an
+    // argument list leaves unspecified (clang's order built other worlds from the same seed).
+    const auto crown_tone = static_cast<float>(rng.uniform(0.35, 0.5));
+    const double crown_dy = rng.uniform(-0.3, 0.3), crown_dx = rng.uniform(-0.3, 0.3);
+    ellipsoid(a, Offset{lx + crown_dx, ly + crown_dy}, crown_r,
+              Span{z + crown_base, z + crown_base + crown_h},
+              Look{label::kVegetation, crown_tone, 0.5f});
 }
 
 void Layout::bush(const Anchor &a, double lx, double ly, Rng &rng) {
     const double z = groundZ(a.local(lx, ly));
     if (!std::isfinite(z)) return;
     const double r = rng.uniform(0.6, 1.6), h = rng.uniform(0.8, 2.2);
-    ellipsoid(a, lx, ly, r, z - 0.4, z + h, label::kVegetation,
-              static_cast<float>(rng.uniform(0.35, 0.5)), 0.35f);
+    ellipsoid(a, Offset{lx, ly}, r, Span{z - 0.4, z + h},
+              Look{label::kVegetation, static_cast<float>(rng.uniform(0.35, 0.5)), 0.35f});
 }
 
 void Layout::streetLight(const Anchor &a, double lx, double ly, double arm_direction, Rng &rng) {
     const double z = groundZ(a.local(lx, ly));
     if (!std::isfinite(z)) return;
     const double h = rng.uniform(6.5, 8.5), arm = rng.uniform(1.2, 2.0);
-    cylinder(a, lx, ly, 0.1, z - 0.2, z + h, label::kPole, 0.45f);
-    box(a, lx, ly + 0.5 * arm * arm_direction, 0.06, 0.5 * arm, z + h - 0.12, z + h, label::kPole,
-        0.45f);
-    box(a, lx, ly + arm * arm_direction, 0.25, 0.15, z + h - 0.3, z + h - 0.05, label::kPole, 0.6f);
+    cylinder(a, Offset{lx, ly}, 0.1, Span{z - 0.2, z + h}, Look{label::kPole, 0.45f});
+    box(a, Offset{lx, ly + 0.5 * arm * arm_direction}, HalfSize{0.06, 0.5 * arm},
+        Span{z + h - 0.12, z + h}, Look{label::kPole, 0.45f});
+    box(a, Offset{lx, ly + arm * arm_direction}, HalfSize{0.25, 0.15},
+        Span{z + h - 0.3, z + h - 0.05}, Look{label::kPole, 0.6f});
 }
 
 void Layout::sign(const Anchor &a, double lx, double ly, Rng &rng) {
     const double z = groundZ(a.local(lx, ly));
     if (!std::isfinite(z)) return;
     const double h = rng.uniform(2.0, 2.6), w = rng.uniform(0.28, 0.45);
-    cylinder(a, lx, ly, 0.04, z - 0.2, z + h + w, label::kPole, 0.4f);
+    cylinder(a, Offset{lx, ly}, 0.04, Span{z - 0.2, z + h + w}, Look{label::kPole, 0.4f});
     // The plate faces the traffic: thin along the road.
-    box(a, lx + 0.06, ly, 0.02, w, z + h, z + h + 2.0 * w * rng.uniform(0.8, 1.1),
-        label::kTrafficSign, 0.92f);
+    box(a, Offset{lx + 0.06, ly}, HalfSize{0.02, w},
+        Span{z + h, z + h + 2.0 * w * rng.uniform(0.8, 1.1)}, Look{label::kTrafficSign, 0.92f});
 }
 
 void Layout::fence(
@@ -195,12 +159,16 @@ void Layout::fence(
         if (corridor && path_.distanceToPath(a.p, kClearance) < kClearance) continue;
         if (occupied_.count(occupancyKey(a.p)) != 0) continue;
         if (rail) {
-            box(a, 0.0, 0.0, 0.5 * len + 0.02, 0.06, z + 0.45, z + 0.8, label, 0.55f);
-            box(a, 0.0, 0.0, 0.06, 0.06, z - 0.1, z + 0.8, label, 0.4f);  // post
+            box(a, Offset{0.0, 0.0}, HalfSize{0.5 * len + 0.02, 0.06}, Span{z + 0.45, z + 0.8},
+                Look{label, 0.55f});
+            box(a, Offset{0.0, 0.0}, HalfSize{0.06, 0.06}, Span{z - 0.1, z + 0.8},
+                Look{label, 0.4f});  // post
         } else {
             // Fences are see-through in part (mesh, pickets); walls are solid.
-            box(a, 0.0, 0.0, 0.5 * len + 0.02, label == label::kFence ? 0.03 : 0.12, z - 0.1,
-                z + height, label, 0.35f, label == label::kFence ? 0.05f : 0.0f);
+            box(a, Offset{0.0, 0.0},
+                HalfSize{0.5 * len + 0.02, label == label::kFence ? 0.03 : 0.12},
+                Span{z - 0.1, z + height},
+                Look{label, 0.35f, label == label::kFence ? 0.05f : 0.0f});
         }
         occupied_.insert(occupancyKey(a.p));
     }

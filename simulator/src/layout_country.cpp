@@ -51,17 +51,19 @@ void layoutCountry(Layout &L) {
                     const double z = L.minGroundZ(a, 0.0, 0.0, 0.5 * w, 0.5 * d) - 0.4;
                     const double h = farm.uniform(5.0, 8.0);
                     const auto tone = static_cast<float>(farm.uniform(0.25, 0.45));
-                    L.box(a, 0.0, 0.0, 0.5 * w, 0.5 * d, z, z + h, label::kBuilding, tone);
-                    L.box(a, 0.0, 0.0, 0.5 * w + 0.4, 0.3 * d, z + h, z + h + 1.2, label::kBuilding,
-                          tone);
-                    L.box(a, 0.0, 0.0, 0.5 * w + 0.4, 0.15 * d, z + h + 1.2, z + h + 2.2,
-                          label::kBuilding, tone);
+                    L.box(a, Offset{0.0, 0.0}, HalfSize{0.5 * w, 0.5 * d}, Span{z, z + h},
+                          Look{label::kBuilding, tone});
+                    L.box(a, Offset{0.0, 0.0}, HalfSize{0.5 * w + 0.4, 0.3 * d},
+                          Span{z + h, z + h + 1.2}, Look{label::kBuilding, tone});
+                    L.box(a, Offset{0.0, 0.0}, HalfSize{0.5 * w + 0.4, 0.15 * d},
+                          Span{z + h + 1.2, z + h + 2.2}, Look{label::kBuilding, tone});
                     const Anchor shed =
                         L.at(s0 + farm.uniform(5.0, 95.0), side * farm.uniform(16.0, 34.0));
                     if (L.claim(shed, 0.0, 0.0, 4.0, 3.0, field)) {
                         const double zs = L.minGroundZ(shed, 0.0, 0.0, 4.0, 3.0) - 0.3;
-                        L.box(shed, 0.0, 0.0, 4.0, 3.0, zs, zs + farm.uniform(3.0, 4.5),
-                              label::kOtherStructure, 0.4f);
+                        L.box(shed, Offset{0.0, 0.0}, HalfSize{4.0, 3.0},
+                              Span{zs, zs + farm.uniform(3.0, 4.5)},
+                              Look{label::kOtherStructure, 0.4f});
                     }
                 }
             }
@@ -79,8 +81,9 @@ void layoutCountry(Layout &L) {
                     const Anchor a = L.at(s + 1.5, u);
                     if (row.chance(0.12) || !L.claim(a, 0.0, 0.0, 1.5, 0.7, field)) continue;
                     const double z = L.groundZ(a.p);
-                    L.box(a, 0.0, 0.0, 1.5, 0.7, z - 0.3, z + h * row.uniform(0.85, 1.1),
-                          label::kVegetation, 0.42f, 0.35f);
+                    L.box(a, Offset{0.0, 0.0}, HalfSize{1.5, 0.7},
+                          Span{z - 0.3, z + h * row.uniform(0.85, 1.1)},
+                          Look{label::kVegetation, 0.42f, 0.35f});
                 }
             }
             Rng fence = L.rng(kFence, side, b);
@@ -90,9 +93,12 @@ void layoutCountry(Layout &L) {
                     const Anchor a = L.at(s, u);
                     if (!L.claim(a, 0.0, 0.0, 0.1, 0.1, field)) continue;
                     const double z = L.groundZ(a.p);
-                    L.box(a, 0.0, 0.0, 0.06, 0.06, z - 0.2, z + 1.2, label::kFence, 0.3f);
-                    L.box(a, 1.5, 0.0, 1.5, 0.03, z + 0.55, z + 0.7, label::kFence, 0.3f);
-                    L.box(a, 1.5, 0.0, 1.5, 0.03, z + 1.0, z + 1.12, label::kFence, 0.3f);
+                    L.box(a, Offset{0.0, 0.0}, HalfSize{0.06, 0.06}, Span{z - 0.2, z + 1.2},
+                          Look{label::kFence, 0.3f});
+                    L.box(a, Offset{1.5, 0.0}, HalfSize{1.5, 0.03}, Span{z + 0.55, z + 0.7},
+                          Look{label::kFence, 0.3f});
+                    L.box(a, Offset{1.5, 0.0}, HalfSize{1.5, 0.03}, Span{z + 1.0, z + 1.12},
+                          Look{label::kFence, 0.3f});
                 }
             }
             Rng forest = L.rng(kForest, side, b);
@@ -124,7 +130,8 @@ void layoutCountry(Layout &L) {
                 for (int i = 0; i < bale.integer(1, 4); ++i) {
                     if (!L.claim(a, 1.6 * i, 0.0, 0.7, 0.7, field)) continue;
                     const double z = L.groundZ(a.local(1.6 * i, 0.0));
-                    L.box(a, 1.6 * i, 0.0, 0.7, 0.7, z - 0.1, z + 1.2, label::kOtherObject, 0.45f);
+                    L.box(a, Offset{1.6 * i, 0.0}, HalfSize{0.7, 0.7}, Span{z - 0.1, z + 1.2},
+                          Look{label::kOtherObject, 0.45f});
                 }
             }
         }
@@ -135,8 +142,10 @@ void layoutCountry(Layout &L) {
                 const Anchor a = L.at(j * 50.0 + rng.uniform(-2.0, 2.0), side * 5.0);
                 if (!L.claim(a, 0.0, 0.0, 0.3, 0.3, field)) continue;
                 const double z = L.groundZ(a.p), h = rng.uniform(7.5, 9.0);
-                L.cylinder(a, 0.0, 0.0, 0.13, z - 0.3, z + h, label::kPole, 0.35f);
-                L.box(a, 0.0, 0.0, 0.06, 0.9, z + h - 0.8, z + h - 0.65, label::kPole, 0.35f);
+                L.cylinder(a, Offset{0.0, 0.0}, 0.13, Span{z - 0.3, z + h},
+                           Look{label::kPole, 0.35f});
+                L.box(a, Offset{0.0, 0.0}, HalfSize{0.06, 0.9}, Span{z + h - 0.8, z + h - 0.65},
+                      Look{label::kPole, 0.35f});
             }
         }
         for (std::int64_t j = L.firstSlot(250.0); j <= L.lastSlot(250.0); ++j) {

@@ -33,9 +33,10 @@ void layoutHighway(Layout &L) {
                 if (L.claim(a, 0.0, 0.0, 0.5 * w, 0.5 * d, {label::kTerrain})) {
                     const double z = L.minGroundZ(a, 0.0, 0.0, 0.5 * w, 0.5 * d) - 0.5;
                     const double h = hall.uniform(6.0, 12.0);
-                    L.box(a, 0.0, 0.0, 0.5 * w, 0.5 * d, z, z + h, label::kBuilding, 0.35f);
-                    L.box(a, 0.0, 0.0, 0.5 * w + 0.3, 0.5 * d + 0.3, z + h - 0.5, z + h,
-                          label::kBuilding, 0.4f);
+                    L.box(a, Offset{0.0, 0.0}, HalfSize{0.5 * w, 0.5 * d}, Span{z, z + h},
+                          Look{label::kBuilding, 0.35f});
+                    L.box(a, Offset{0.0, 0.0}, HalfSize{0.5 * w + 0.3, 0.5 * d + 0.3},
+                          Span{z + h - 0.5, z + h}, Look{label::kBuilding, 0.4f});
                 }
             }
             // A vehicle stopped on the shoulder.
@@ -70,9 +71,12 @@ void layoutHighway(Layout &L) {
             const Anchor a = L.at(j * 400.0 + rng.uniform(0.0, 380.0), side * 17.5);
             if (!L.claim(a, 0.0, 0.0, 0.3, 1.6, {label::kTerrain, label::kOtherGround})) continue;
             const double z = L.groundZ(a.p), w = rng.uniform(1.0, 1.6), h = rng.uniform(1.0, 1.8);
-            L.cylinder(a, 0.0, -w, 0.06, z - 0.2, z + 2.0 + h, label::kPole, 0.4f);
-            L.cylinder(a, 0.0, w, 0.06, z - 0.2, z + 2.0 + h, label::kPole, 0.4f);
-            L.box(a, 0.1, 0.0, 0.03, w + 0.2, z + 2.0, z + 2.0 + h, label::kTrafficSign, 0.95f);
+            L.cylinder(a, Offset{0.0, -w}, 0.06, Span{z - 0.2, z + 2.0 + h},
+                       Look{label::kPole, 0.4f});
+            L.cylinder(a, Offset{0.0, w}, 0.06, Span{z - 0.2, z + 2.0 + h},
+                       Look{label::kPole, 0.4f});
+            L.box(a, Offset{0.1, 0.0}, HalfSize{0.03, w + 0.2}, Span{z + 2.0, z + 2.0 + h},
+                  Look{label::kTrafficSign, 0.95f});
         }
     }
     // Overhead gantries spanning the ego carriageway, every ~1.5 km.
@@ -86,12 +90,13 @@ void layoutHighway(Layout &L) {
             continue;
         }
         const double z = L.groundZ(a.p);
-        L.cylinder(in, 0.0, 0.0, 0.2, z - 0.2, z + 6.6, label::kPole, 0.45f);
-        L.cylinder(out, 0.0, 0.0, 0.2, z - 0.2, z + 6.6, label::kPole, 0.45f);
-        L.box(a, 0.0, 0.0, 0.25, 7.7, z + 6.0, z + 6.6, label::kPole, 0.45f);
+        L.cylinder(in, Offset{0.0, 0.0}, 0.2, Span{z - 0.2, z + 6.6}, Look{label::kPole, 0.45f});
+        L.cylinder(out, Offset{0.0, 0.0}, 0.2, Span{z - 0.2, z + 6.6}, Look{label::kPole, 0.45f});
+        L.box(a, Offset{0.0, 0.0}, HalfSize{0.25, 7.7}, Span{z + 6.0, z + 6.6},
+              Look{label::kPole, 0.45f});
         for (int i = 0; i < 3; ++i) {
-            L.box(a, -0.3, -3.75 + 3.75 * i, 0.03, 1.6, z + 4.9, z + 6.5, label::kTrafficSign,
-                  0.95f);
+            L.box(a, Offset{-0.3, -3.75 + 3.75 * i}, HalfSize{0.03, 1.6}, Span{z + 4.9, z + 6.5},
+                  Look{label::kTrafficSign, 0.95f});
         }
     }
 }

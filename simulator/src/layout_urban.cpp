@@ -40,23 +40,27 @@ void building(Layout &L, int side, std::int64_t lot, Rng &rng) {
     const double z = L.minGroundZ(a, 0.0, 0.0, 0.5 * w, 0.5 * depth) - 0.3;
     const auto tone = static_cast<float>(rng.uniform(0.2, 0.45));
     const double face = -side * 0.5 * depth;  // facade towards the road, in the anchor's y
-    L.box(a, 0.0, 0.0, 0.5 * w, 0.5 * depth, z, z + height, label::kBuilding, tone);
-    L.box(a, 0.0, 0.0, 0.5 * w + 0.25, 0.5 * depth + 0.25, z + height - 0.35, z + height,
-          label::kBuilding, tone);  // cornice
+    L.box(a, Offset{0.0, 0.0}, HalfSize{0.5 * w, 0.5 * depth}, Span{z, z + height},
+          Look{label::kBuilding, tone});
+    L.box(a, Offset{0.0, 0.0}, HalfSize{0.5 * w + 0.25, 0.5 * depth + 0.25},
+          Span{z + height - 0.35, z + height}, Look{label::kBuilding, tone});  // cornice
     // Pilasters every 3-4.5 m and, on some buildings, balconies on every other bay.
     const int bays = std::max(2, static_cast<int>(w / rng.uniform(3.0, 4.5)));
     const bool balconies = rng.chance(0.5);
     for (int i = 0; i <= bays; ++i) {
         const double lx = -0.5 * w + w * i / bays;
-        L.box(a, lx, face - side * 0.15, 0.2, 0.15, z, z + height - 0.35, label::kBuilding, tone);
+        L.box(a, Offset{lx, face - side * 0.15}, HalfSize{0.2, 0.15}, Span{z, z + height - 0.35},
+              Look{label::kBuilding, tone});
         if (!balconies || i == bays || i % 2 == 1) continue;
         for (int f = 1; f < floors; ++f) {
-            L.box(a, lx + 0.5 * w / bays, face - side * 0.55, 0.4 * w / bays, 0.55,
-                  z + 0.3 + 3.0 * f, z + 1.35 + 3.0 * f, label::kBuilding, tone + 0.05f);
+            L.box(a, Offset{lx + 0.5 * w / bays, face - side * 0.55},
+                  HalfSize{0.4 * w / bays, 0.55}, Span{z + 0.3 + 3.0 * f, z + 1.35 + 3.0 * f},
+                  Look{label::kBuilding, tone + 0.05f});
         }
     }
     if (rng.chance(0.35)) {  // shop awning over the ground floor
-        L.box(a, 0.0, face - side * 0.9, 0.45 * w, 0.9, z + 2.9, z + 3.2, label::kBuilding, 0.5f);
+        L.box(a, Offset{0.0, face - side * 0.9}, HalfSize{0.45 * w, 0.9}, Span{z + 2.9, z + 3.2},
+              Look{label::kBuilding, 0.5f});
     }
     // Front-yard bushes and trees behind the building (they show above the roofs).
     for (double lx = -0.5 * w + 1.0; setback > 1.6 && lx < 0.5 * w - 1.0;
@@ -76,8 +80,11 @@ void building(Layout &L, int side, std::int64_t lot, Rng &rng) {
         if (L.claim(b, 0.0, 0.0, 1.0, 1.0, ground)) L.tree(b, 0.0, 0.0, rng, rng.uniform(1.3, 1.9));
     }
     if (rng.chance(0.4)) {  // roof structure
-        L.box(a, rng.uniform(-0.2, 0.2) * w, 0.0, rng.uniform(1.0, 2.5), rng.uniform(1.0, 2.5),
-              z + height, z + height + rng.uniform(1.5, 3.0), label::kBuilding, tone);
+        // Drawn in the order GCC evaluated them as call arguments (see Layout::tree).
+        const double rise = rng.uniform(1.5, 3.0), hy = rng.uniform(1.0, 2.5);
+        const double hx = rng.uniform(1.0, 2.5), lx = rng.uniform(-0.2, 0.2) * w;
+        L.box(a, Offset{lx, 0.0}, HalfSize{hx, hy}, Span{z + height, z + height + rise},
+              Look{label::kBuilding, tone});
     }
 }
 
@@ -106,8 +113,9 @@ void layoutUrban(Layout &L) {
                         !L.claim(a, 0.0, 0.0, 2.0, 0.5, {label::kTerrain, label::kOtherGround}))
                         continue;
                     const double z = L.groundZ(a.p);
-                    L.box(a, 0.0, 0.0, 2.0, 0.5, z - 0.2, z + rng.uniform(1.0, 1.8),
-                          label::kVegetation, 0.42f, 0.3f);
+                    L.box(a, Offset{0.0, 0.0}, HalfSize{2.0, 0.5},
+                          Span{z - 0.2, z + rng.uniform(1.0, 1.8)},
+                          Look{label::kVegetation, 0.42f, 0.3f});
                 }
             }
             // Avenue trees near the curb; on wide sidewalks, trees in pits every 10-14 m.
@@ -127,9 +135,10 @@ void layoutUrban(Layout &L) {
                 const Anchor a = L.at(s0 + 4.0, side * (sec.parking + 0.5));
                 if (L.claim(a, 0.0, 0.0, 0.2, 0.2, {label::kSidewalk})) {
                     const double z = L.groundZ(a.p);
-                    L.cylinder(a, 0.0, 0.0, 0.07, z - 0.2, z + 3.6, label::kPole, 0.45f);
-                    L.box(a, 0.0, -side * 0.25, 0.15, 0.18, z + 2.6, z + 3.5, label::kTrafficSign,
-                          0.7f);
+                    L.cylinder(a, Offset{0.0, 0.0}, 0.07, Span{z - 0.2, z + 3.6},
+                               Look{label::kPole, 0.45f});
+                    L.box(a, Offset{0.0, -side * 0.25}, HalfSize{0.15, 0.18},
+                          Span{z + 2.6, z + 3.5}, Look{label::kTrafficSign, 0.7f});
                 }
             }
         }
@@ -183,8 +192,10 @@ void layoutUrban(Layout &L) {
             const Anchor a = L.at(s, side * (sec.sidewalk - 0.3 - hy));
             if (!L.claim(a, 0.0, 0.0, hx, hy, {label::kSidewalk})) continue;
             const double z = L.groundZ(a.p);
-            L.box(a, 0.0, 0.0, hx, hy, z - 0.05, z + rng.uniform(0.5, 1.4), label::kOtherObject,
-                  static_cast<float>(rng.uniform(0.2, 0.6)));
+            const auto tone =
+                static_cast<float>(rng.uniform(0.2, 0.6));  // drawn first (GCC's order)
+            L.box(a, Offset{0.0, 0.0}, HalfSize{hx, hy}, Span{z - 0.05, z + rng.uniform(0.5, 1.4)},
+                  Look{label::kOtherObject, tone});
         }
         for (std::int64_t j = L.firstSlot(150.0); j <= L.lastSlot(150.0); ++j) {
             Rng rng = L.rng(kShelter, side, j);
@@ -194,9 +205,12 @@ void layoutUrban(Layout &L) {
             const Anchor a = L.at(s, side * (sec.sidewalk - 1.0));
             if (!L.claim(a, 0.0, 0.0, 1.8, 0.7, {label::kSidewalk})) continue;
             const double z = L.groundZ(a.p);
-            L.box(a, 0.0, 0.0, 1.8, 0.75, z + 2.3, z + 2.45, label::kOtherStructure, 0.5f);
-            L.box(a, 0.0, side * 0.65, 1.8, 0.05, z, z + 2.3, label::kOtherStructure, 0.5f);
-            L.box(a, -1.75, 0.0, 0.05, 0.7, z, z + 2.3, label::kOtherStructure, 0.5f);
+            L.box(a, Offset{0.0, 0.0}, HalfSize{1.8, 0.75}, Span{z + 2.3, z + 2.45},
+                  Look{label::kOtherStructure, 0.5f});
+            L.box(a, Offset{0.0, side * 0.65}, HalfSize{1.8, 0.05}, Span{z, z + 2.3},
+                  Look{label::kOtherStructure, 0.5f});
+            L.box(a, Offset{-1.75, 0.0}, HalfSize{0.05, 0.7}, Span{z, z + 2.3},
+                  Look{label::kOtherStructure, 0.5f});
         }
         // Parked cars: on the parking lane, or on the sidewalk where there is none.
         for (std::int64_t j = L.firstSlot(6.3); j <= L.lastSlot(6.3); ++j) {

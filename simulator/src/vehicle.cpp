@@ -59,9 +59,10 @@ void appendVehicle(const VehicleSpec &spec,
     const auto box = [&](double x0, double x1, double y0, double y1, double z0, double z1,
                          float intensity) {
         const double lx = 0.5 * (x0 + x1), ly = 0.5 * (y0 + y1);
-        Primitive p = makeBox(centre.x() + c * lx - s * ly, centre.y() + s * lx + c * ly, yaw,
-                              0.5 * (x1 - x0), 0.5 * (y1 - y0), ground_z + z0, ground_z + z1, label,
-                              intensity);
+        Primitive p = makePrimitive(
+            Shape::kBox, Offset{centre.x() + c * lx - s * ly, centre.y() + s * lx + c * ly}, yaw,
+            HalfSize{0.5 * (x1 - x0), 0.5 * (y1 - y0)}, Span{ground_z + z0, ground_z + z1},
+            Look{label, intensity});
         p.instance = instance;
         p.vx = velocity.x();
         p.vy = velocity.y();

@@ -12,9 +12,6 @@
 // Both compare nanoflann's squared distance (d0^2 + d1^2 + d2^2, in that order) with radius^2.
 #pragma once
 
-#include <tsl/robin_map.h>
-#include <tsl/robin_set.h>
-
 #include <nanoflann.hpp>
 
 #include <Eigen/Core>
@@ -27,6 +24,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "sage_icp/detail/cell_index.hpp"
 #include "sage_icp/labelled_cloud.hpp"
 #include "sage_icp/voxel.hpp"
 
@@ -60,45 +58,6 @@ inline double squaredDistance(const Eigen::Vector3d &a, const Eigen::Vector3d &b
     return result;
 }
 
-/// Points grouped by cell (counting sort, stable): the members of a cell are contiguous.
-class CellIndex {
-  public:
-    CellIndex(const std::vector<Eigen::Vector3d> &points, double cell) : cell_(cell) {
-        std::vector<std::uint32_t> id(points.size());
-        for (std::size_t i = 0; i < points.size(); ++i) {
-            const auto [it, inserted] = cells_.insert(
-                {toVoxel(points[i], cell_), static_cast<std::uint32_t>(start_.size())});
-            if (inserted) start_.push_back(0);
-            id[i] = it->second;
-        }
-        std::vector<std::uint32_t> count(start_.size() + 1, 0);
-        for (const std::uint32_t c : id) ++count[c + 1];
-        for (std::size_t c = 1; c < count.size(); ++c) count[c] += count[c - 1];
-        start_.assign(count.begin(), count.end());
-        members_.resize(points.size());
-        for (std::size_t i = 0; i < points.size(); ++i) {
-            members_[count[id[i]]++] = static_cast<std::uint32_t>(i);
-        }
-    }
-
-    double cellSize() const { return cell_; }
-    /// Calls f(member index) for the members of `cell` (none when it is empty).
-    template <class F>
-    bool forEachIn(const Voxel &cell, F &&f) const {
-        const auto it = cells_.find(cell);
-        if (it == cells_.end()) return true;
-        for (std::uint32_t k = start_[it->second]; k < start_[it->second + 1]; ++k) {
-            if (!f(members_[k])) return false;
-        }
-        return true;
-    }
-
-  private:
-    double cell_;
-    tsl::robin_map<Voxel, std::uint32_t, VoxelHash> cells_;
-    std::vector<std::uint32_t> start_, members_;
-};
-
 class StaticNeighbourhood {
   public:
     /// Static points: non-zero labels that are not dynamic. `max_radius` bounds every later query.
@@ -110,15 +69,9 @@ class StaticNeighbourhood {
                         double max_radius,
                         bool with_multiplicity = false)
         : max_radius_(max_radius), adaptor_{points_} {
-        tsl::robin_set<Voxel, VoxelHash> vehicle_cells, near_cells;
+        CellSet vehicle_cells;
         for (const auto &p : vehicle_points) vehicle_cells.insert(toVoxel(p, max_radius));
-        for (const Voxel &c : vehicle_cells) {
-            for (int dx = -1; dx <= 1; ++dx) {
-                for (int dy = -1; dy <= 1; ++dy) {
-                    for (int dz = -1; dz <= 1; ++dz) near_cells.insert(c + Voxel(dx, dy, dz));
-                }
-            }
-        }
+        const CellSet near_cells = withNeighbours(vehicle_cells);
         for (std::size_t i = 0; i < cloud.size(); ++i) {
             const Label l = cloud.labels[i];
             if (l == 0 || labels.isDynamic(l)) continue;
@@ -146,31 +99,15 @@ class StaticNeighbourhood {
         num_static = num_landmark = 0;
         const double radius2 = radius * radius;
         // Each static cell that can hold a point within `radius` of a query, once.
-        tsl::robin_set<Voxel, VoxelHash> query_cells, near_cells;
+        CellSet query_cells;
         for (const auto &q : queries) query_cells.insert(toVoxel(q, grid_->cellSize()));
-        for (const Voxel &c : query_cells) {
-            for (int dx = -1; dx <= 1; ++dx) {
-                for (int dy = -1; dy <= 1; ++dy) {
-                    for (int dz = -1; dz <= 1; ++dz) near_cells.insert(c + Voxel(dx, dy, dz));
-                }
-            }
-        }
         const CellIndex instance(queries, radius);
-        for (const Voxel &c : near_cells) {
+        for (const Voxel &c : withNeighbours(query_cells)) {
             grid_->forEachIn(c, [&](std::uint32_t i) {
                 const Eigen::Vector3d &p = points_[i];
-                const Voxel home = toVoxel(p, radius);
-                bool near = false;
-                for (int dx = -1; dx <= 1 && !near; ++dx) {
-                    for (int dy = -1; dy <= 1 && !near; ++dy) {
-                        for (int dz = -1; dz <= 1 && !near; ++dz) {
-                            instance.forEachIn(home + Voxel(dx, dy, dz), [&](std::uint32_t k) {
-                                near = squaredDistance(queries[k], p) < radius2;
-                                return !near;
-                            });
-                        }
-                    }
-                }
+                const bool near = !instance.forEachNear(toVoxel(p, radius), [&](std::uint32_t k) {
+                    return squaredDistance(queries[k], p) >= radius2;  // false: stop, it is near
+                });
                 if (near) {
                     ++num_static;
                     num_landmark += landmark_[i];

@@ -10,8 +10,6 @@
 // the input (not on hashing or threads).
 #pragma once
 
-#include <tsl/robin_map.h>
-
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
@@ -19,6 +17,7 @@
 #include <numeric>
 #include <vector>
 
+#include "sage_icp/detail/cell_index.hpp"
 #include "sage_icp/voxel.hpp"
 
 namespace sage_icp::detail {
@@ -56,23 +55,8 @@ inline Clusters euclideanClusters(const std::vector<Eigen::Vector3d> &points, do
     const double s = tolerance / std::sqrt(3.0);
     const double tol2 = tolerance * tolerance;
 
-    // Cells in order of first appearance; points grouped by cell (counting sort, stable).
-    tsl::robin_map<Voxel, std::uint32_t, VoxelHash> cell_of_key;
-    std::vector<Voxel> keys;
-    std::vector<std::uint32_t> cell(n);
-    for (std::size_t i = 0; i < n; ++i) {
-        const Voxel key = toVoxel(points[i], s);
-        const auto [it, inserted] =
-            cell_of_key.insert({key, static_cast<std::uint32_t>(keys.size())});
-        if (inserted) keys.push_back(key);
-        cell[i] = it->second;
-    }
-    const std::size_t num_cells = keys.size();
-    std::vector<std::uint32_t> start(num_cells + 1, 0), members(n);
-    for (std::size_t i = 0; i < n; ++i) ++start[cell[i] + 1];
-    std::partial_sum(start.begin(), start.end(), start.begin());
-    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) members[fill[cell[i]]++] = static_cast<std::uint32_t>(i);
+    const CellIndex grid(points, s);
+    const std::size_t num_cells = grid.numCells();
 
     // Neighbour offsets (each unordered pair once) whose closest approach can be below tolerance.
     std::vector<Voxel> offsets;
@@ -90,14 +74,12 @@ inline Clusters euclideanClusters(const std::vector<Eigen::Vector3d> &points, do
     UnionFind sets(num_cells);
     for (std::uint32_t c = 0; c < num_cells; ++c) {
         for (const Voxel &o : offsets) {
-            const auto it = cell_of_key.find(keys[c] + o);
-            if (it == cell_of_key.end()) continue;
-            const std::uint32_t d = it->second;
-            if (sets.find(c) == sets.find(d)) continue;
+            const std::uint32_t d = grid.find(grid.key(c) + o);
+            if (d == CellIndex::kNoCell || sets.find(c) == sets.find(d)) continue;
             bool linked = false;
-            for (std::uint32_t a = start[c]; a < start[c + 1] && !linked; ++a) {
-                for (std::uint32_t b = start[d]; b < start[d + 1]; ++b) {
-                    if ((points[members[a]] - points[members[b]]).squaredNorm() < tol2) {
+            for (const std::uint32_t *a = grid.begin(c); a != grid.end(c) && !linked; ++a) {
+                for (const std::uint32_t *b = grid.begin(d); b != grid.end(d); ++b) {
+                    if ((points[*a] - points[*b]).squaredNorm() < tol2) {
                         linked = true;
                         break;
                     }
@@ -110,7 +92,7 @@ inline Clusters euclideanClusters(const std::vector<Eigen::Vector3d> &points, do
     // Number the components in order of their first point.
     std::vector<std::int64_t> cluster_of_root(num_cells, -1);
     for (std::size_t i = 0; i < n; ++i) {
-        const std::uint32_t root = sets.find(cell[i]);
+        const std::uint32_t root = sets.find(grid.cellOf(i));
         if (cluster_of_root[root] < 0) {
             cluster_of_root[root] = static_cast<std::int64_t>(out.size.size());
             out.size.push_back(0);

@@ -33,68 +33,43 @@ struct Primitive {
     }
 };
 
-/// Box with yaw about z.
-inline Primitive makeBox(double cx,
-                         double cy,
-                         double yaw,
-                         double half_x,
-                         double half_y,
-                         double z0,
-                         double z1,
-                         std::uint16_t label,
-                         float intensity) {
-    Primitive p;
-    p.shape = Shape::kBox;
-    p.cx = cx;
-    p.cy = cy;
-    p.cos_yaw = std::cos(yaw);
-    p.sin_yaw = std::sin(yaw);
-    p.hx = half_x;
-    p.hy = half_y;
-    p.z0 = z0;
-    p.z1 = z1;
-    p.label = label;
-    p.intensity = intensity;
-    return p;
-}
+/// Where a primitive stands: (x, y) [m], in the world or, for Layout, in an anchor's frame.
+struct Offset {
+    double x = 0.0, y = 0.0;
+};
+/// Half extents along the shape's own x and y [m]; the round shapes have their radius in both.
+struct HalfSize {
+    double x = 0.0, y = 0.0;
+};
+/// Vertical extent [m] (an ellipsoid's centre is halfway).
+struct Span {
+    double bottom = 0.0, top = 0.0;
+};
+/// What a ray that hits the primitive returns.
+struct Look {
+    std::uint16_t label = 0;
+    float intensity = 0.3f;
+    float porosity = 0.0f;  ///< mean free path inside [m]; 0: solid
+};
 
-inline Primitive makeCylinder(double cx,
-                              double cy,
-                              double radius,
-                              double z0,
-                              double z1,
-                              std::uint16_t label,
-                              float intensity) {
+/// A primitive centred at `centre`, turned by `yaw` about z (boxes; round shapes ignore it).
+inline Primitive makePrimitive(
+    Shape shape, Offset centre, double yaw, HalfSize half, Span span, Look look) {
     Primitive p;
-    p.shape = Shape::kCylinder;
-    p.cx = cx;
-    p.cy = cy;
-    p.hx = p.hy = radius;
-    p.z0 = z0;
-    p.z1 = z1;
-    p.label = label;
-    p.intensity = intensity;
-    return p;
-}
-
-inline Primitive makeEllipsoid(double cx,
-                               double cy,
-                               double radius,
-                               double z0,
-                               double z1,
-                               std::uint16_t label,
-                               float intensity,
-                               float porosity) {
-    Primitive p;
-    p.shape = Shape::kEllipsoid;
-    p.cx = cx;
-    p.cy = cy;
-    p.hx = p.hy = radius;
-    p.z0 = z0;
-    p.z1 = z1;
-    p.label = label;
-    p.intensity = intensity;
-    p.porosity = porosity;
+    p.shape = shape;
+    p.cx = centre.x;
+    p.cy = centre.y;
+    if (shape == Shape::kBox) {
+        p.cos_yaw = std::cos(yaw);
+        p.sin_yaw = std::sin(yaw);
+    }
+    p.hx = half.x;
+    p.hy = half.y;
+    p.z0 = span.bottom;
+    p.z1 = span.top;
+    p.label = look.label;
+    p.intensity = look.intensity;
+    p.porosity = look.porosity;
     return p;
 }
 

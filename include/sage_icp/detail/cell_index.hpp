@@ -1,0 +1,103 @@
+// Points grouped by the cubic cell they fall in: the grid behind Euclidean clustering and RDI's
+// neighbourhood counts. Cells are numbered in order of their first point and the members of a cell
+// are contiguous, in input order (a stable counting sort), so whatever walks the index sees the
+// points in an order that depends only on the input.
+#pragma once
+
+#include <tsl/robin_map.h>
+#include <tsl/robin_set.h>
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "sage_icp/voxel.hpp"
+
+namespace sage_icp::detail {
+
+using CellSet = tsl::robin_set<Voxel, VoxelHash>;
+
+/// The cells of `cells` and their 26 neighbours: every cell that can hold a point within one cell
+/// edge of a point in `cells`.
+inline CellSet withNeighbours(const CellSet &cells) {
+    CellSet out;
+    for (const Voxel &c : cells) {
+        for (int dx = -1; dx <= 1; ++dx) {
+            for (int dy = -1; dy <= 1; ++dy) {
+                for (int dz = -1; dz <= 1; ++dz) out.insert(c + Voxel(dx, dy, dz));
+            }
+        }
+    }
+    return out;
+}
+
+class CellIndex {
+  public:
+    static constexpr std::uint32_t kNoCell = ~std::uint32_t{0};
+
+    CellIndex(const std::vector<Eigen::Vector3d> &points, double cell)
+        : cell_size_(cell), cell_of_point_(points.size()) {
+        for (std::size_t i = 0; i < points.size(); ++i) {
+            const Voxel key = toVoxel(points[i], cell_size_);
+            const auto [it, inserted] =
+                cell_of_key_.insert({key, static_cast<std::uint32_t>(keys_.size())});
+            if (inserted) keys_.push_back(key);
+            cell_of_point_[i] = it->second;
+        }
+        start_.assign(keys_.size() + 1, 0);
+        for (const std::uint32_t c : cell_of_point_) ++start_[c + 1];
+        for (std::size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
+        std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
+        members_.resize(points.size());
+        for (std::size_t i = 0; i < points.size(); ++i) {
+            members_[fill[cell_of_point_[i]]++] = static_cast<std::uint32_t>(i);
+        }
+    }
+
+    double cellSize() const { return cell_size_; }
+    std::size_t numCells() const { return keys_.size(); }
+    const Voxel &key(std::uint32_t c) const { return keys_[c]; }
+    std::uint32_t cellOf(std::size_t point) const { return cell_of_point_[point]; }
+    /// The number of the cell with this key, kNoCell when no point is in it.
+    std::uint32_t find(const Voxel &key) const {
+        const auto it = cell_of_key_.find(key);
+        return it == cell_of_key_.end() ? kNoCell : it->second;
+    }
+    /// The members of cell number c: [begin, end) of point indices.
+    const std::uint32_t *begin(std::uint32_t c) const { return members_.data() + start_[c]; }
+    const std::uint32_t *end(std::uint32_t c) const { return members_.data() + start_[c + 1]; }
+
+    /// Calls f(point index) for the members of `cell`, while f returns true; false when f stopped.
+    template <class F>
+    bool forEachIn(const Voxel &cell, F &&f) const {
+        const std::uint32_t c = find(cell);
+        if (c == kNoCell) return true;
+        for (const std::uint32_t *m = begin(c); m != end(c); ++m) {
+            if (!f(*m)) return false;
+        }
+        return true;
+    }
+
+    /// forEachIn over `cell` and its 26 neighbours: every point that can be within one cell edge
+    /// of a point in `cell`.
+    template <class F>
+    bool forEachNear(const Voxel &cell, F &&f) const {
+        for (int dx = -1; dx <= 1; ++dx) {
+            for (int dy = -1; dy <= 1; ++dy) {
+                for (int dz = -1; dz <= 1; ++dz) {
+                    if (!forEachIn(cell + Voxel(dx, dy, dz), f)) return false;
+                }
+            }
+        }
+        return true;
+    }
+
+  private:
+    double cell_size_;
+    tsl::robin_map<Voxel, std::uint32_t, VoxelHash> cell_of_key_;
+    std::vector<Voxel> keys_;                     ///< by cell number
+    std::vector<std::uint32_t> cell_of_point_;    ///< by point
+    std::vector<std::uint32_t> start_, members_;  ///< cell c's members: [start_[c], start_[c + 1])
+};
+
+}  // namespace sage_icp::detail
