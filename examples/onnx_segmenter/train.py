@@ -3,7 +3,7 @@
 sequences (sage_icp_sim output, KITTI/SemanticKITTI layout) and exports it to ONNX with the
 config file the C++ OnnxSegmenter reads.
 
-    train.py --train DIR [DIR...] [--val DIR...] --out MODEL_DIR [--minutes 20] [--width 512]
+    train.py --train DIR [DIR...] [--val DIR...] --out MODEL_DIR [--steps 3000] [--width 2048]
 
 The projection below is the one of range_projection.hpp, line for line (RangeNet++'s spherical
 projection: the nearest point owns its pixel); if you change one, change the other.
@@ -25,6 +25,9 @@ CLASS_IDS = [10, 18, 20, 40, 44, 48, 49, 50, 51, 52, 70, 71, 72, 80, 81, 99]
 CLASS_NAMES = ["car", "truck", "other-vehicle", "road", "parking", "sidewalk", "other-ground",
                "building", "fence", "other-structure", "vegetation", "trunk", "terrain", "pole",
                "traffic-sign", "other-object"]
+# The classes SAGE-ICP's modules rely on that a scan shows little of (a few % of the points).
+RARE_CLASSES = ["car", "truck", "other-vehicle", "trunk", "pole", "traffic-sign", "other-object",
+                "other-structure"]
 EXTRA_MAP = {60: 40, 252: 10, 258: 18, 259: 20, 13: 20, 16: 20, 256: 20, 257: 20}
 FOV_UP, FOV_DOWN = 3.0, -25.0
 
@@ -94,27 +97,36 @@ def block(cin, cout, stride=1, dil=1):
 
 
 class RangeSegNet(nn.Module):
-    """A small encoder-decoder in SalsaNext's shape, sized for CPU training on 2 cores: the stem
-    halves the width at once (HDL-64E rows are far coarser than its columns), a 1/2-height x
-    1/4-width level with dilated convolutions gives context, transposed convolutions and skip
-    concatenations come back to full resolution. Only ops that OpenCV 4.6's ONNX importer
-    handles (Conv, BatchNormalization, Relu, ConvTranspose, Concat)."""
+    """A small encoder-decoder in SalsaNext's shape, sized for a 64 x 2048 scan on a 2-core CPU
+    (inference <= 25 ms, issue 19). The stem folds each 4 neighbouring columns into one pixel
+    (a (1, 4) convolution with stride 4: nothing is thrown away, unlike projecting onto fewer
+    columns, which hides thin poles behind their neighbours); two levels at 1/2 and 1/4 of that
+    with dilated convolutions give context; transposed convolutions with added skips come back,
+    and a 1 x 1 head at the full 2048 columns sees the raw channels again. Only ops that OpenCV
+    4.6's ONNX importer handles (Conv, BatchNormalization, Relu, ConvTranspose, Add, Concat)."""
 
-    def __init__(self, n_classes, c=(16, 32)):
+    def __init__(self, n_classes, c=(16, 32, 64), fold=4):
         super().__init__()
-        self.stem = nn.Sequential(block(5, c[0], stride=(1, 2)), block(c[0], c[0]))
-        self.down = nn.Sequential(block(c[0], c[1], stride=(2, 2)), block(c[1], c[1], dil=2),
-                                  block(c[1], c[1], dil=4))
-        self.up = nn.ConvTranspose2d(c[1], c[0], (2, 2), (2, 2))
-        self.dec = block(2 * c[0], c[0])
-        self.up_full = nn.ConvTranspose2d(c[0], c[0], (1, 2), (1, 2))
-        self.head = nn.Sequential(block(c[0] + 5, c[0]), nn.Conv2d(c[0], n_classes, 1))
+        self.stem = nn.Sequential(
+            nn.Conv2d(5, c[0], (1, fold), (1, fold), bias=False), nn.BatchNorm2d(c[0]),
+            nn.ReLU(inplace=True), block(c[0], c[0]))
+        self.enc1 = nn.Sequential(block(c[0], c[1], stride=2), block(c[1], c[1], dil=2))
+        self.enc2 = nn.Sequential(block(c[1], c[2], stride=2), block(c[2], c[2], dil=2),
+                                  block(c[2], c[2], dil=4))
+        self.up2 = nn.ConvTranspose2d(c[2], c[1], 2, 2)
+        self.dec1 = block(c[1], c[1])
+        self.up1 = nn.ConvTranspose2d(c[1], c[0], 2, 2)
+        self.dec0 = block(c[0], c[0])
+        self.up_full = nn.ConvTranspose2d(c[0], c[0], (1, fold), (1, fold))
+        self.head = nn.Sequential(nn.Conv2d(c[0] + 5, c[0], 1, bias=False), nn.BatchNorm2d(c[0]),
+                                  nn.ReLU(inplace=True), nn.Conv2d(c[0], n_classes, 1))
 
     def forward(self, x):
         s0 = self.stem(x)
-        s1 = self.down(s0)
-        d = self.dec(torch.cat([self.up(s1), s0], 1))
-        return self.head(torch.cat([self.up_full(d), x], 1))
+        s1 = self.enc1(s0)
+        d1 = self.dec1(self.up2(self.enc2(s1)) + s1)
+        d0 = self.dec0(self.up1(d1) + s0)
+        return self.head(torch.cat([self.up_full(d0), x], 1))
 
 
 def normalise(batch, mean, std):
@@ -140,12 +152,13 @@ def main():
     ap.add_argument("--val", nargs="*", default=[])
     ap.add_argument("--out", required=True)
     ap.add_argument("--height", type=int, default=64)
-    ap.add_argument("--width", type=int, default=512)
-    ap.add_argument("--crop", type=int, default=128, help="training crop width (columns)")
+    ap.add_argument("--width", type=int, default=2048, help="columns (the scan's own: 2048)")
+    ap.add_argument("--crop", type=int, default=512, help="training crop width (columns)")
     ap.add_argument("--step", type=int, default=2, help="use every step-th training frame")
     ap.add_argument("--batch", type=int, default=16)
-    ap.add_argument("--minutes", type=float, default=20.0, help="training time budget")
-    ap.add_argument("--max-epochs", type=int, default=40)
+    ap.add_argument("--steps", type=int, default=3000, help="optimiser steps (cosine decay)")
+    ap.add_argument("--rare-crops", type=float, default=0.5,
+                    help="share of crops centred on a pixel of a rare class (RARE_CLASSES)")
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--seed", type=int, default=0)
     a = ap.parse_args()
@@ -173,25 +186,37 @@ def main():
     w = 1.0 / np.sqrt(np.maximum(counts / counts.sum(), 1e-5))
     weight = torch.tensor(np.minimum(w / w.min(), 50.0), dtype=torch.float32)
     print("class frequency:", dict(zip(CLASS_NAMES, np.round(counts / counts.sum(), 4))))
+    # The columns of each frame that show a rare class: half the crops are centred on one, so
+    # that a batch sees poles, signs, trunks and vehicles in every step, not once in a while.
+    rare = torch.tensor([CLASS_NAMES.index(n) for n in RARE_CLASSES])
+    rare_columns = [torch.nonzero(torch.isin(y, rare).any(0)).flatten().numpy() for y in Y]
 
     net = RangeSegNet(n_cls)
+    print(f"RangeSegNet: {sum(p.numel() for p in net.parameters())} parameters", flush=True)
     opt = torch.optim.AdamW(net.parameters(), lr=3e-3, weight_decay=1e-4)
-    steps_per_epoch = len(X) // a.batch
-    budget = a.minutes * 60.0
     t_train = time.time()
-    step, epoch = 0, 0
-    while epoch < a.max_epochs:
+    step, epoch, loss_sum, loss_n = 0, 0, 0.0, 0
+    while step < a.steps:
         net.train()
         perm = rng.permutation(len(X))
-        loss_sum = 0.0
-        for b in range(steps_per_epoch):
-            frac = min((time.time() - t_train) / budget, 1.0)
-            for g in opt.param_groups:  # cosine decay over the time budget
-                g["lr"] = 3e-3 * 0.5 * (1 + np.cos(np.pi * frac)) + 1e-5
+        for b in range(len(X) // a.batch):
+            if step >= a.steps:
+                break
+            for g in opt.param_groups:  # cosine decay over the steps
+                g["lr"] = 3e-3 * 0.5 * (1 + np.cos(np.pi * step / a.steps)) + 1e-5
             ids = perm[b * a.batch:(b + 1) * a.batch]
-            c0 = int(rng.integers(0, a.width - a.crop + 1))
-            xb = X[ids, :, :, c0:c0 + a.crop].float()
-            yb = Y[ids, :, c0:c0 + a.crop]
+            xs, ys = [], []
+            for i in ids:
+                cols = rare_columns[i]
+                if len(cols) and rng.random() < a.rare_crops:
+                    c0 = int(cols[rng.integers(len(cols))]) - a.crop // 2
+                else:
+                    c0 = int(rng.integers(0, a.width))
+                c = (c0 + np.arange(a.crop)) % a.width  # the scan is a ring: crops wrap around
+                xs.append(X[i][:, :, c])
+                ys.append(Y[i][:, c])
+            xb = torch.stack(xs).float()
+            yb = torch.stack(ys)
             if rng.random() < 0.5:  # mirror y: the scan seen from the other side
                 xb = xb.flip(3)
                 xb[:, 2] = -xb[:, 2]
@@ -204,14 +229,13 @@ def main():
             loss.backward()
             opt.step()
             loss_sum += loss.item()
+            loss_n += 1
             step += 1
-            if time.time() - t_train > budget:
-                break
+            if step % 100 == 0:
+                print(f"step {step} loss {loss_sum / loss_n:.3f} "
+                      f"{(time.time() - t_train) / 60:.1f} min", flush=True)
+                loss_sum, loss_n = 0.0, 0
         epoch += 1
-        print(f"epoch {epoch} steps {step} loss {loss_sum / max(b + 1, 1):.3f} "
-              f"{(time.time() - t_train) / 60:.1f} min", flush=True)
-        if time.time() - t_train > budget:
-            break
     train_minutes = (time.time() - t_train) / 60
 
     net.eval()
@@ -235,7 +259,7 @@ def main():
         f.write("learning_map: {" + ", ".join(pairs) + "}\n")
         f.write("# back-projection: k nearest (in range) valid pixels of a window x window patch\n")
         f.write("knn_window: 5\nknn_k: 5\nknn_cutoff_m: 1.0\n")
-    print(f"trained {epoch} epochs / {step} steps of batch {a.batch} x {a.crop} columns in "
+    print(f"trained {step} steps ({epoch} epochs) of batch {a.batch} x {a.crop} columns in "
           f"{train_minutes:.1f} min on {a.threads} threads; {len(X)} frames", flush=True)
 
     if a.val:

@@ -1,12 +1,12 @@
 # sage_icp OnnxSegmenter config (written by train.py)
 model: model.onnx
 height: 64
-width: 512
+width: 2048
 fov_up_deg: 3.0
 fov_down_deg: -25.0
 # per-channel normalisation of range x y z remission over valid pixels
-mean: [12.792839, -0.009587, 0.660606, -1.339929, 0.287589]
-std: [13.943472, 15.004175, 11.409687, 0.734286, 0.126666]
+mean: [13.595945, 0.035430, 0.599113, -1.453720, 0.291596]
+std: [14.513021, 15.562723, 12.256108, 0.770297, 0.126079]
 # class index -> SemanticKITTI id: car truck other-vehicle road parking sidewalk other-ground building fence other-structure vegetation trunk terrain pole traffic-sign other-object
 learning_map_inv: [10, 18, 20, 40, 44, 48, 49, 50, 51, 52, 70, 71, 72, 80, 81, 99]
 # SemanticKITTI id -> class index, for evaluation (ids not listed: ignored)
