@@ -15,7 +15,8 @@
 // error. The last line is always
 //   frames=<n> mean_ms=<f> median_ms=<f> p95_ms=<f>
 // (registration time per frame, file reading excluded). Labels: a .pcd / .ply `label` field, else
-// labels/ (--labels auto and gt); --labels DIR reads DIR/<stem>.label instead. Per-point times (a
+// labels/ (--labels auto and gt); --labels DIR reads DIR/<stem>.label instead (DIR a folder of the
+// sequence, else a path from the working directory). Per-point times (a
 // .pcd / .ply `t` or `time` field, else point_times/, the simulator's distorted sweeps) are read
 // and the scans deskewed, unless --no-deskew.
 // --initial-motion M: the vehicle is known to move M metres along the sensor's forward (x) axis
@@ -122,9 +123,11 @@ Options parse(int argc, char **argv) {
         ->excludes(file);
     app.add_option("--first", o.first, "first frame to run (0-based)");
     app.add_option("--frames", o.frames, "number of frames to run (-1: all)");
-    app.add_option("--labels", o.labels,
-                   "gt (labels/ or the files' label field), none, DIR (DIR/<stem>.label), "
-                   "onnx:MODEL_DIR (segment each scan), auto (gt when there are labels)");
+    app.add_option(
+        "--labels", o.labels,
+        "gt (labels/ or the files' label field), none, DIR (DIR/<stem>.label; a folder of the "
+        "sequence, else a path), "
+        "onnx:MODEL_DIR (segment each scan), auto (gt when there are labels)");
     auto *max_range = app.add_option("--max-range", o.preset.max_range, "maximum range [m]");
     auto *min_range = app.add_option("--min-range", o.preset.min_range, "minimum range [m]");
     auto *threads = app.add_option("--threads", o.preset.num_threads, "threads (0: all cores)");
@@ -379,6 +382,7 @@ struct Input {
         }
         file_labels = labels == "gt" && first_scan.has_labels;
         label_dir = labels == "gt" ? "labels" : labels;
+        if (labels != "gt" && labels != "none" && !segmented()) label_dir = labelFolder(labels);
         const bool read_times = o.deskew && deskew_setting;
         file_times = read_times && first_scan.has_times;
         deskew = file_times || (read_times && seq.hasPointTimes());
@@ -386,6 +390,14 @@ struct Input {
     }
 
     bool segmented() const { return labels.rfind("onnx:", 0) == 0; }
+    /// --labels DIR: a folder of the sequence (labels_uniform_20, as the simulator writes them),
+    /// else a path (absolute, or from the working directory).
+    std::string labelFolder(const std::string &dir) const {
+        if (fs::is_directory(seq.directory() / dir)) return dir;
+        if (fs::is_directory(dir)) return fs::absolute(dir).string();
+        throw std::invalid_argument("--labels " + dir + ": not a directory, neither in " +
+                                    seq.directory().string() + " nor from here");
+    }
     double frameTime(std::size_t frame) const {
         return seq.hasTimes() ? seq.times()[frame] : 0.1 * static_cast<double>(frame);
     }

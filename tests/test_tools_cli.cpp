@@ -335,6 +335,29 @@ TEST_CASE("a semantic configuration without labels is warned about", "[tool][cli
     CHECK_THAT(labelled.err, !Contains("warning"));
 }
 
+TEST_CASE("sage_icp_kitti --labels DIR: a folder of the sequence, else a path from here",
+          "[tool][cli]") {
+    sage_icp::test::TempDir tmp("tools_cli");
+    const fs::path seq = writeSequence(tmp.path / "seq", 2);
+    fs::copy(seq / "labels", seq / "labels_copy");
+    fs::copy(seq / "labels", tmp.path / "elsewhere");
+    const std::string tool = toolPath("examples", "sage_icp_kitti").string() + " " + seq.string() +
+                             " --config sage --threads 1 --output ";
+    const auto run = [&](const std::string &labels, const std::string &out) {
+        return runTool("cd '" + tmp.path.string() + "' && " + tool + (tmp.path / out).string() +
+                           " --labels " + labels,
+                       tmp.path);
+    };
+    REQUIRE(run("gt", "gt.txt").code == 0);
+    CHECK(run("labels_copy", "in_sequence.txt").code == 0);  // seq/labels_copy
+    CHECK(run("elsewhere", "from_here.txt").code == 0);      // ./elsewhere, the working directory
+    CHECK(readText(tmp.path / "in_sequence.txt") == readText(tmp.path / "gt.txt"));
+    CHECK(readText(tmp.path / "from_here.txt") == readText(tmp.path / "gt.txt"));
+    const auto missing = run("nowhere", "missing.txt");
+    CHECK(missing.code == 2);
+    CHECK_THAT(missing.err, Contains("--labels nowhere") && Contains("not a directory"));
+}
+
 TEST_CASE("sage_icp_kitti --config-file refuses bad files naming the file, line and key",
           "[tool][cli][config]") {
     sage_icp::test::TempDir tmp("tools_cli");
