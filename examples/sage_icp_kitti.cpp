@@ -357,7 +357,7 @@ struct Input {
     /// and every other must then carry them too.
     sage_icp::io::LabelledScan first_scan;
     std::string labels;        ///< gt, none, DIR or onnx:MODEL_DIR (auto resolved)
-    std::string label_dir;     ///< where .label files are read (labels/ for gt)
+    std::string label_dir;     ///< where .label files are read (labels/ for gt; none: empty)
     bool file_labels = false;  ///< from the scan files' label field
     bool file_times = false;   ///< from the scan files' t / time field
     bool deskew = false;       ///< per-point times are read (file fields or point_times/)
@@ -381,8 +381,11 @@ struct Input {
                                                                                            : "none";
         }
         file_labels = labels == "gt" && first_scan.has_labels;
-        label_dir = labels == "gt" ? "labels" : labels;
-        if (labels != "gt" && labels != "none" && !segmented()) label_dir = labelFolder(labels);
+        if (labels == "gt") {
+            label_dir = "labels";
+        } else if (labels != "none" && !segmented()) {
+            label_dir = labelFolder(labels);
+        }
         const bool read_times = o.deskew && deskew_setting;
         file_times = read_times && first_scan.has_times;
         deskew = file_times || (read_times && seq.hasPointTimes());

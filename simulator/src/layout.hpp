@@ -103,9 +103,7 @@ class Layout {
     const RoadField &road_;
     void add(Shape shape, const Anchor &a, Offset at, HalfSize half, Span span, Look look) {
         const Eigen::Vector2d c = a.local(at.x, at.y);
-        // Round shapes do not turn: their yaw stays 0 (cos 1, sin 0), as before.
-        out_.push_back(makePrimitive(shape, {c.x(), c.y()}, shape == Shape::kBox ? a.yaw : 0.0,
-                                     half, span, look));
+        out_.push_back(makePrimitive(shape, {c.x(), c.y()}, a.yaw, half, span, look));
     }
     std::vector<Primitive> &out_;
     std::unordered_set<std::int64_t> occupied_;  ///< 0.5 m cells
