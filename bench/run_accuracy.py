@@ -10,7 +10,6 @@ metric, final-position error, per-frame time and peak memory (ru_maxrss) are col
 """
 import argparse
 import datetime
-import math
 import os
 import platform
 import re
@@ -19,7 +18,7 @@ import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from simulator_output import kitti_correction_flags
+from simulator_output import first_step, kitti_correction_flags
 
 ROOT = Path(__file__).resolve().parent.parent
 DATA = Path(os.environ.get("SAGE_ICP_DATA_DIR", ROOT.parent / "shared" / "data"))
@@ -127,15 +126,6 @@ def generate(sim, sim_args, cache, name, preset, traj, first, frames, seed):
     print(f"generating {name} ({frames} frames)", flush=True)
     run_measured([str(c) for c in cmd])
     return out
-
-
-def first_step(seq):
-    """Distance [m] between the first two exact poses of a simulated sequence: what the car's
-    odometer says about its motion at the start (poses.txt when there are no exact poses)."""
-    file = seq / "poses_exact.txt" if (seq / "poses_exact.txt").exists() else seq / "poses.txt"
-    with open(file) as f:
-        a, b = ([float(v) for v in f.readline().split()] for _ in range(2))
-    return math.dist((a[3], a[7], a[11]), (b[3], b[7], b[11]))
 
 
 VARIANTS = {}  # --variant NAME=CONFIG:FILE.yaml: NAME runs CONFIG with --config-file FILE.yaml

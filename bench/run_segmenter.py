@@ -6,8 +6,9 @@ examples/onnx_segmenter/README.md):
   1. IoU per class on frames 5, 15, 25, 35 of urban 101 (60 m), highway 102 (120 m) and country
      103 (80 m), and the time per scan with 1 and 2 threads (sage_icp_onnx_segment);
   2. odometry on urban 104 (250 m) and highway 105 (400 m, started with --initial-motion from the
-     first two ground-truth poses): kiss, sage with ground-truth labels, sage with the model's
-     labels (--labels onnx:MODEL, segmentation timed separately by sage_icp_kitti).
+     first two exact poses, as run_accuracy.py --odometer): kiss, sage with ground-truth labels,
+     sage with the model's labels (--labels onnx:MODEL, segmentation timed separately by
+     sage_icp_kitti).
 
     /usr/bin/python3 bench/run_segmenter.py [--build build] [--model examples/onnx_segmenter/model]
                                             [--work /tmp/sage_icp_segmenter]
@@ -20,7 +21,7 @@ import re
 import subprocess
 from pathlib import Path
 
-import numpy as np
+from simulator_output import first_step
 
 ROOT = Path(__file__).resolve().parent.parent
 IOU_SEQS = [("urban", 101, 60), ("highway", 102, 120), ("country", 103, 80)]
@@ -67,10 +68,7 @@ def main():
     print("|---|---|---|---|---|---|---|")
     for preset, seed, length in ODO_SEQS:
         seq = sequence(a.build, a.work, preset, seed, length)
-        extra = []
-        if preset == "highway":
-            p = np.loadtxt(seq / "poses.txt")[:2].reshape(2, 3, 4)
-            extra = ["--initial-motion", f"{np.linalg.norm(p[1][:, 3] - p[0][:, 3]):.4f}"]
+        extra = ["--initial-motion", f"{first_step(seq):.4f}"] if preset == "highway" else []
         t, seg_ms = {}, ""
         for name, config, labels in [("kiss", "kiss", "none"), ("gt", "sage", "gt"),
                                      ("model", "sage", f"onnx:{a.model}")]:

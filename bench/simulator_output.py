@@ -1,4 +1,5 @@
 """What the bench runners need to know about `sage_icp_sim` output made with given flags."""
+import math
 
 
 def has_vertical_angle_error(sim_args):
@@ -15,3 +16,12 @@ def has_vertical_angle_error(sim_args):
 def kitti_correction_flags(sim_args):
     """The `sage_icp_kitti` flags that match the simulator flags."""
     return [] if has_vertical_angle_error(sim_args) else ["--no-kitti-correction"]
+
+
+def first_step(seq):
+    """Distance [m] between the first two exact poses of a simulated sequence: what the car's
+    odometer says about its motion at the start (poses.txt when there are no exact poses)."""
+    file = seq / "poses_exact.txt" if (seq / "poses_exact.txt").exists() else seq / "poses.txt"
+    with open(file) as f:
+        a, b = ([float(v) for v in f.readline().split()] for _ in range(2))
+    return math.dist((a[3], a[7], a[11]), (b[3], b[7], b[11]))
