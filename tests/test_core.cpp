@@ -11,6 +11,7 @@
 #include "sage_icp/detail/spatial_order.hpp"
 #include "sage_icp/policies/ignore_labels.hpp"
 #include "sage_icp/policies/voxel_hash_map.hpp"
+#include "sage_icp/preprocessing.hpp"
 #include "sage_icp/se3.hpp"
 #include "sage_icp/voxel.hpp"
 #include "synthetic_scene.hpp"
@@ -178,4 +179,64 @@ TEST_CASE("sortSpatially permutes the cloud and makes every cell contiguous", "[
     }
     CHECK(first < duplicate);
     CHECK(duplicate < cloud.size());
+}
+
+TEST_CASE("deskewing gives each point exactly the transform of its own time", "[core][deskew]") {
+    // preprocess looks transforms up by time (detail/sweep_transforms.hpp); the result must be
+    // the per-point formula to the bit, also when a scan has more distinct times than it keeps,
+    // and points without a finite time stay where they are.
+    std::mt19937_64 rng(7);
+    const Eigen::Isometry3d last_delta =
+        se3Exp((Vector6d() << 1.2, 0.1, 0.02, 0.01, 0.02, 0.05).finished());
+    const Vector6d omega = se3Log(last_delta);
+    const std::size_t distinct =
+        GENERATE(std::size_t{64}, detail::SweepTransforms::kMaxTimes + 100);
+    const std::size_t n = 3 * distinct + 5;
+    std::vector<Eigen::Vector3d> points(n);
+    std::vector<double> times(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        points[i] =
+            Eigen::Vector3d(uniform(rng, -40, 40), uniform(rng, -40, 40), uniform(rng, -2, 5));
+        times[i] = static_cast<double>(i % distinct) / static_cast<double>(distinct);
+    }
+    times[3] = std::numeric_limits<double>::quiet_NaN();
+    PreprocessSetting setting;
+    setting.min_range = 0.0;
+    PreprocessStats stats;
+    LabelledCloud out;
+    detail::PreprocessBuffers buffers;
+    for (int round = 0; round < 2; ++round) {  // the buffers are reused across scans
+        preprocess(points.data(), n, nullptr, times.data(), last_delta, setting, IgnoreLabels(),
+                   stats, out, buffers, 2);
+        REQUIRE(stats.deskewed);
+        REQUIRE(out.size() == n);
+        const double t_max = static_cast<double>(distinct - 1) / static_cast<double>(distinct);
+        std::size_t mismatches = 0;
+        for (std::size_t i = 0; i < n; ++i) {
+            const Eigen::Vector3d expected =
+                std::isfinite(times[i])
+                    ? Eigen::Vector3d(se3Exp((times[i] / t_max - 1.0) * omega) * points[i])
+                    : points[i];
+            mismatches += (out.points[i].array() != expected.array()).any() ? 1 : 0;
+        }
+        CHECK(mismatches == 0);
+    }
+}
+
+TEST_CASE("the sweep's transform table answers only for recorded times", "[core][deskew]") {
+    detail::SweepTransforms sweep;
+    sweep.clear();
+    for (double t : {0.25, 0.5, 0.25, -0.0}) sweep.insert(t);
+    sweep.compute([](double t) { return Eigen::Isometry3d(Eigen::Translation3d(t, 0.0, 0.0)); });
+    REQUIRE(sweep.find(0.5) != nullptr);
+    CHECK(sweep.find(0.5)->translation().x() == 0.5);
+    CHECK(sweep.find(0.25)->translation().x() == 0.25);
+    CHECK(sweep.find(-0.0) != nullptr);
+    CHECK(sweep.find(0.75) == nullptr);
+    sweep.clear();
+    CHECK(sweep.find(0.5) == nullptr);
+    for (std::size_t i = 0; i <= detail::SweepTransforms::kMaxTimes; ++i)
+        sweep.insert(static_cast<double>(i));
+    sweep.compute([](double) { return Eigen::Isometry3d::Identity(); });
+    CHECK(sweep.find(1.0) == nullptr);  // too many times: every point computes its own
 }

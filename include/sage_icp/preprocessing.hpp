@@ -12,6 +12,7 @@
 
 #include "sage_icp/detail/parallel.hpp"
 #include "sage_icp/detail/setting_check.hpp"
+#include "sage_icp/detail/sweep_transforms.hpp"
 #include "sage_icp/labelled_cloud.hpp"
 #include "sage_icp/point_traits.hpp"
 #include "sage_icp/se3.hpp"
@@ -70,6 +71,7 @@ inline constexpr std::size_t kPreprocessBlock = 8192;
 struct PreprocessBuffers {
     std::vector<LabelledCloud> blocks;
     std::vector<PreprocessStats> stats;
+    SweepTransforms sweep;
 };
 }  // namespace detail
 
@@ -101,17 +103,24 @@ void preprocess(const PointT *points,
     const bool has_times = times != nullptr || Traits::has_time;
     double t_min = std::numeric_limits<double>::infinity();
     double t_max = -t_min;
+    auto &sweep = buffers.sweep;
     if (setting.deskew && has_times) {
+        sweep.clear();
         for (std::size_t i = 0; i < n; ++i) {
             const double t = time_of(i);
             if (!std::isfinite(t)) continue;
             t_min = std::min(t_min, t);
             t_max = std::max(t_max, t);
+            sweep.insert(t);
         }
     }
     const bool deskew = setting.deskew && has_times && t_max > t_min;
     stats.deskewed = deskew;
     const Vector6d omega = deskew ? se3Log(last_delta) : Vector6d::Zero();
+    const auto transform_at = [&](double t) {
+        return se3Exp(((t - t_min) / (t_max - t_min) - 1.0) * omega);
+    };
+    if (deskew) sweep.compute(transform_at);
 
     const std::size_t num_blocks = (n + detail::kPreprocessBlock - 1) / detail::kPreprocessBlock;
     auto &blocks = buffers.blocks;
@@ -136,7 +145,10 @@ void preprocess(const PointT *points,
             if (deskew) {
                 const double t = time_of(i);
                 // A point without a usable time is left where the sensor saw it.
-                if (std::isfinite(t)) p = se3Exp(((t - t_min) / (t_max - t_min) - 1.0) * omega) * p;
+                if (std::isfinite(t)) {
+                    const Eigen::Isometry3d *T = sweep.find(t);
+                    p = (T != nullptr ? *T : transform_at(t)) * p;
+                }
             }
             const double range = p.norm();
             if (!(range < setting.max_range && range > setting.min_range)) {
