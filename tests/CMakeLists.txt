@@ -6,6 +6,15 @@ include(Catch)
 file(GLOB SAGE_ICP_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(sage_icp_tests main.cpp ${SAGE_ICP_TEST_SOURCES})
 target_link_libraries(sage_icp_tests PRIVATE sage_icp::sage_icp Catch2::Catch2 nlohmann_json::nlohmann_json)
+# Unity build: the test files are compiled 14 to a translation unit. Most of them instantiate the
+# same pipelines, which were compiled once per file before: this cuts the target's compile time to
+# a third (bench/RESULTS.md, "Compile time of the test suite"), in the normal build and in both
+# sanitizer builds. So a test file's helpers live in its anonymous namespace under names that no
+# other test file uses, or in a shared header (e.g. semantic_kitti_ids.hpp); a clash shows as a
+# redefinition between two test files. SAGE_ICP_UNITY_TESTS=OFF compiles the files one by one.
+option(SAGE_ICP_UNITY_TESTS "Compile the test files 14 to a translation unit" ON)
+set_target_properties(sage_icp_tests PROPERTIES UNITY_BUILD ${SAGE_ICP_UNITY_TESTS}
+                                                UNITY_BUILD_BATCH_SIZE 14)
 if(TARGET sage_icp_simulator)
   target_link_libraries(sage_icp_tests PRIVATE sage_icp_simulator)
   target_compile_definitions(sage_icp_tests PRIVATE SAGE_ICP_HAVE_SIMULATOR=1)

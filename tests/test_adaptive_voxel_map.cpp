@@ -4,6 +4,7 @@
 #include <random>
 
 #include "sage_icp/sage_icp.hpp"
+#include "semantic_kitti_ids.hpp"
 
 using sage_icp::AdaptiveVoxelMap;
 using sage_icp::Label;
@@ -11,12 +12,10 @@ using sage_icp::SemanticKittiLabels;
 using sage_icp::Voxel;
 using Insertion = AdaptiveVoxelMap::Insertion;
 
-namespace {
+// Road and building are ordinary classes, pole and car critical ones.
+using namespace sage_icp::test::semantic_kitti_ids;
 
-constexpr Label kRoad = 40;      // ordinary
-constexpr Label kBuilding = 50;  // ordinary
-constexpr Label kPole = 80;      // critical
-constexpr Label kCar = 10;       // critical
+namespace {
 
 AdaptiveVoxelMap smallMap(int n1, int n2, double r_max = 100.0) {
     AdaptiveVoxelMap::Setting s;

@@ -6,15 +6,16 @@
 #include <random>
 
 #include "sage_icp/sage_icp.hpp"
+#include "semantic_kitti_ids.hpp"
 
 using sage_icp::DynamicRemovalSetting;
 using sage_icp::Label;
 using sage_icp::LabelledCloud;
 using sage_icp::SemanticKittiLabels;
 
-namespace {
+using namespace sage_icp::test::semantic_kitti_ids;
 
-constexpr Label kCar = 10, kRoad = 40, kParking = 44, kSidewalk = 48, kBuilding = 50;
+namespace {
 
 /// Ground on z = 0 (0.2 m grid): parking strip y in [6, 9), sidewalk [9, 12), road elsewhere.
 void addGround(LabelledCloud &c) {

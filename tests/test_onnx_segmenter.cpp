@@ -12,6 +12,7 @@
 #include <limits>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "sage_icp/io/kitti.hpp"
@@ -112,6 +113,44 @@ TEST_CASE("Range projection: owners map back to their own pixel, every point get
     }
     CHECK(cls[pts.size() - 2] == -1);
     CHECK(cls[pts.size() - 1] == -1);
+}
+
+TEST_CASE("Range projection and back-projection: the same image and classes for any split",
+          "[onnx][determinism]") {
+    // Many points share a pixel (who owns it is decided in point order), and equal ranges tie.
+    auto pts = syntheticSensorScan();
+    const std::size_t n = pts.size();
+    for (std::size_t i = 0; i < n; i += 3) pts.push_back(pts[i]);
+    so::ProjectionSetting ps;
+    ps.width = 512;
+    so::RangeProjection serial;
+    so::project(pts.data(), pts.size(), ps, serial);
+    std::vector<std::int32_t> pixel_class(serial.owner.size());
+    for (std::size_t pix = 0; pix < pixel_class.size(); ++pix) pixel_class[pix] = (pix * 7) % 11;
+    std::vector<std::int32_t> cls_serial;
+    so::backProject(serial, pixel_class.data(), 11, {}, cls_serial);
+    for (const std::size_t chunks : {2, 3, 7}) {
+        // Uneven chunks, last one first, each on its own thread: any split a pool may choose.
+        const so::ForRange split = [chunks](std::size_t count, const so::RangeBody &body) {
+            std::vector<std::thread> threads;
+            for (std::size_t c = chunks; c-- > 0;) {
+                threads.emplace_back(body, count * c * c / (chunks * chunks),
+                                     count * (c + 1) * (c + 1) / (chunks * chunks));
+            }
+            for (auto &t : threads) t.join();
+        };
+        so::RangeProjection split_proj = serial;  // stale buffers must be overwritten
+        std::reverse(split_proj.channels.begin(), split_proj.channels.end());
+        std::reverse(split_proj.pixel.begin(), split_proj.pixel.end());
+        so::project(pts.data(), pts.size(), ps, split_proj, split);
+        REQUIRE(split_proj.owner == serial.owner);
+        REQUIRE(split_proj.pixel == serial.pixel);
+        REQUIRE(split_proj.range == serial.range);
+        REQUIRE(split_proj.channels == serial.channels);
+        std::vector<std::int32_t> cls_split;
+        so::backProject(split_proj, pixel_class.data(), 11, {}, cls_split, split);
+        REQUIRE(cls_split == cls_serial);
+    }
 }
 
 TEST_CASE("Back-projection: a point hidden behind a nearer one takes its own surface's class",

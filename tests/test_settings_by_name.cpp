@@ -15,7 +15,7 @@ using Catch::Contains;
 
 namespace {
 
-using P = Eigen::Vector3d;
+using XyzPoint = Eigen::Vector3d;
 
 template <class Config>
 std::string settingError(Config &config, const std::string &key, const SettingValue &value) {
@@ -44,7 +44,7 @@ std::string valueOf(const Config &config, const std::string &key) {
 }  // namespace
 
 TEST_CASE("registration.kernel takes sigma or sigma_third", "[settings]") {
-    auto c = presetConfig<KissICP<P>>("kiss", {});
+    auto c = presetConfig<KissICP<XyzPoint>>("kiss", {});
     REQUIRE(c.pipeline.registration.kernel == KernelScale::kSigma);
     CHECK(valueOf(c, "registration.kernel") == "sigma");
     applySetting(c, "registration.kernel", name("sigma_third"));
@@ -63,7 +63,7 @@ TEST_CASE("registration.kernel takes sigma or sigma_third", "[settings]") {
 }
 
 TEST_CASE("adaptive_map.prune_by takes voxel_centre or first_point", "[settings]") {
-    auto c = presetConfig<SageICP<P>>("sage", {});
+    auto c = presetConfig<SageICP<XyzPoint>>("sage", {});
     REQUIRE(c.map.prune_by == AdaptiveVoxelMap::PruneBy::kVoxelCentre);
     CHECK(valueOf(c, "adaptive_map.prune_by") == "voxel_centre");
     applySetting(c, "adaptive_map.prune_by", name("first_point"));
@@ -72,13 +72,13 @@ TEST_CASE("adaptive_map.prune_by takes voxel_centre or first_point", "[settings]
     CHECK_THAT(settingError(c, "adaptive_map.prune_by", name("voxel_center")),
                Contains("setting 'adaptive_map.prune_by': unknown name 'voxel_center' "
                         "(accepted: voxel_centre, first_point)"));
-    auto kiss = presetConfig<KissICP<P>>("kiss", {});
+    auto kiss = presetConfig<KissICP<XyzPoint>>("kiss", {});
     CHECK_THAT(settingError(kiss, "adaptive_map.prune_by", name("first_point")),
                Contains("setting 'adaptive_map.prune_by': does not apply"));
 }
 
 TEST_CASE("dynamic_removal.rule takes landmark_ratio or reference_count", "[settings]") {
-    auto c = presetConfig<SageICP<P>>("sage", {});
+    auto c = presetConfig<SageICP<XyzPoint>>("sage", {});
     REQUIRE(c.dynamic_removal.rule == DynamicRemovalSetting::Rule::kLandmarkRatio);
     CHECK(valueOf(c, "dynamic_removal.rule") == "landmark_ratio");
     applySetting(c, "dynamic_removal.rule", name("reference_count"));
@@ -92,7 +92,7 @@ TEST_CASE("dynamic_removal.rule takes landmark_ratio or reference_count", "[sett
 }
 
 TEST_CASE("labels.unassigned takes drop or unlabeled", "[settings]") {
-    auto c = presetConfig<SageICP<P>>("sage", {});
+    auto c = presetConfig<SageICP<XyzPoint>>("sage", {});
     REQUIRE(c.labels.unassigned == SemanticKittiLabels::Unassigned::kDrop);
     CHECK(valueOf(c, "labels.unassigned") == "drop");
     applySetting(c, "labels.unassigned", name("unlabeled"));
@@ -103,12 +103,13 @@ TEST_CASE("labels.unassigned takes drop or unlabeled", "[settings]") {
                         "unlabeled)"));
     // The setting takes effect: a person (30) is kept as unlabeled geometry, not dropped.
     CHECK(SemanticKittiLabels(c.labels).classify(30, 1.0) == 0);
-    CHECK(SemanticKittiLabels(presetConfig<SageICP<P>>("sage", {}).labels).classify(30, 1.0) ==
-          kDropPoint);
+    CHECK(
+        SemanticKittiLabels(presetConfig<SageICP<XyzPoint>>("sage", {}).labels).classify(30, 1.0) ==
+        kDropPoint);
 }
 
 TEST_CASE("point_to_plane.classes takes a list of label ids, [] for every point", "[settings]") {
-    auto c = presetConfig<SageGroundPlane<P>>("sage-ground-plane", {});
+    auto c = presetConfig<SageGroundPlane<XyzPoint>>("sage-ground-plane", {});
     REQUIRE(c.association.classes == std::vector<Label>{40, 44, 48, 49});
     SettingValue v;
     REQUIRE(getSetting(c, "point_to_plane.classes", v));
@@ -134,17 +135,17 @@ TEST_CASE("point_to_plane.classes takes a list of label ids, [] for every point"
     CHECK(c.association.classes == std::vector<Label>{40});  // refused lists change nothing
 
     // kiss-p2pl has the key too (its list is empty: every point).
-    auto p2pl = presetConfig<KissP2Pl<P>>("kiss-p2pl", {});
+    auto p2pl = presetConfig<KissP2Pl<XyzPoint>>("kiss-p2pl", {});
     CHECK(p2pl.association.classes.empty());
     applySetting(p2pl, "point_to_plane.classes", SettingValue(std::vector<long long>{0}));
     CHECK(p2pl.association.classes == std::vector<Label>{0});
-    auto sage = presetConfig<SageICP<P>>("sage", {});
+    auto sage = presetConfig<SageICP<XyzPoint>>("sage", {});
     CHECK_THAT(settingError(sage, "point_to_plane.classes", SettingValue(std::vector<long long>{})),
                Contains("setting 'point_to_plane.classes': does not apply"));
 }
 
 TEST_CASE("scalar keys refuse names and lists", "[settings]") {
-    auto c = presetConfig<SageICP<P>>("sage", {});
+    auto c = presetConfig<SageICP<XyzPoint>>("sage", {});
     CHECK_THAT(settingError(c, "data.max_range", name("80")),
                Contains("setting 'data.max_range': must be a number"));
     CHECK_THAT(settingError(c, "data.deskew", name("true")),
@@ -154,7 +155,7 @@ TEST_CASE("scalar keys refuse names and lists", "[settings]") {
 }
 
 TEST_CASE("every name of every enumeration key reads back as itself", "[settings]") {
-    auto c = presetConfig<SageGroundPlane<P>>("sage-ground-plane", {});
+    auto c = presetConfig<SageGroundPlane<XyzPoint>>("sage-ground-plane", {});
     const auto roundTrip = [&](const std::string &key, const auto &names) {
         INFO(key);
         for (const auto &n : names) {

@@ -146,8 +146,11 @@ void preprocess(const PointT *points,
                 const double t = time_of(i);
                 // A point without a usable time is left where the sensor saw it.
                 if (std::isfinite(t)) {
-                    const Eigen::Isometry3d *T = sweep.find(t);
-                    p = (T != nullptr ? *T : transform_at(t)) * p;
+                    if (const Eigen::Isometry3d *T = sweep.find(t); T != nullptr) {
+                        p = *T * p;
+                    } else {
+                        p = transform_at(t) * p;
+                    }
                 }
             }
             const double range = p.norm();

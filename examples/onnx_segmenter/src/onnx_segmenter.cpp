@@ -1,8 +1,10 @@
 // OnnxSegmenter's OpenCV side: loading and checking the network, and one forward pass per scan.
 #include "sage_icp_onnx/onnx_segmenter.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <opencv2/core.hpp>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/dnn.hpp>
 #include <sstream>
 #include <stdexcept>
@@ -23,6 +25,7 @@ struct OnnxSegmenter::Impl {
     cv::Mat blob, logits;
     RangeProjection projection;
     std::vector<std::int32_t> pixel_class, point_class;
+    std::vector<float> best_logit;  // per pixel, the arg-max's running maximum
     double inference_ms = 0.0;
 
     void forward() {
@@ -83,36 +86,57 @@ void OnnxSegmenter::segment(const SegmenterPoint *points,
                             std::vector<std::uint32_t> &labels) {
     Impl &m = *impl_;
     const SegmenterConfig &c = m.config;
-    project(points, n, c.projection, m.projection);
+    // The loops around the network run on OpenCV's thread pool, the network's own.
+    const ForRange for_range = [](std::size_t count, const RangeBody &body) {
+        cv::parallel_for_(cv::Range(0, static_cast<int>(count)), [&](const cv::Range &r) {
+            body(static_cast<std::size_t>(r.start), static_cast<std::size_t>(r.end));
+        });
+    };
+    project(points, n, c.projection, m.projection, for_range);
     const std::size_t plane = m.projection.owner.size();
+    const std::int32_t *owner = m.projection.owner.data();
     float *in = m.blob.ptr<float>();
-    for (int ch = 0; ch < kNumChannels; ++ch) {
-        const float mean = c.mean[static_cast<std::size_t>(ch)];
-        const float inv_std = 1.0f / c.std[static_cast<std::size_t>(ch)];
-        const float *raw = m.projection.channels.data() + ch * plane;
-        float *dst = in + ch * plane;
-        for (std::size_t p = 0; p < plane; ++p) {
-            dst[p] = m.projection.owner[p] >= 0 ? (raw[p] - mean) * inv_std : 0.0f;
+    for_range(plane, [&](std::size_t begin, std::size_t end) {
+        for (int ch = 0; ch < kNumChannels; ++ch) {
+            const float mean = c.mean[static_cast<std::size_t>(ch)];
+            const float inv_std = 1.0f / c.std[static_cast<std::size_t>(ch)];
+            const float *raw = m.projection.channels.data() + ch * plane;
+            float *dst = in + ch * plane;
+            for (std::size_t p = begin; p < end; ++p) {
+                dst[p] = owner[p] >= 0 ? (raw[p] - mean) * inv_std : 0.0f;
+            }
         }
-    }
+    });
     try {
         m.forward();
     } catch (const cv::Exception &e) {
         throw std::runtime_error("OnnxSegmenter (" + name() + "): inference failed: " + e.what());
     }
-    // Arg-max over classes, only where a point owns the pixel.
+    // Arg-max over classes, only where a point owns the pixel: class by class over a range of
+    // pixels (contiguous, so it vectorises), strictly greater wins, so ties keep the lower class.
     const int C = c.numClasses();
     const float *logits = m.logits.ptr<float>();
-    m.pixel_class.assign(plane, -1);
-    for (std::size_t p = 0; p < plane; ++p) {
-        if (m.projection.owner[p] < 0) continue;
-        int best = 0;
+    m.pixel_class.resize(plane);
+    m.best_logit.resize(plane);
+    std::int32_t *pixel_class = m.pixel_class.data();
+    float *best = m.best_logit.data();
+    for_range(plane, [&](std::size_t begin, std::size_t end) {
+        std::copy(logits + begin, logits + end, best + begin);
+        std::fill(pixel_class + begin, pixel_class + end, 0);
         for (int k = 1; k < C; ++k) {
-            if (logits[k * plane + p] > logits[best * plane + p]) best = k;
+            const float *row = logits + static_cast<std::size_t>(k) * plane;
+            for (std::size_t p = begin; p < end; ++p) {
+                if (row[p] > best[p]) {
+                    best[p] = row[p];
+                    pixel_class[p] = k;
+                }
+            }
         }
-        m.pixel_class[p] = best;
-    }
-    backProject(m.projection, m.pixel_class.data(), C, c.back_projection, m.point_class);
+        for (std::size_t p = begin; p < end; ++p) {
+            if (owner[p] < 0) pixel_class[p] = -1;
+        }
+    });
+    backProject(m.projection, m.pixel_class.data(), C, c.back_projection, m.point_class, for_range);
     labels.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
         const std::int32_t k = m.point_class[i];

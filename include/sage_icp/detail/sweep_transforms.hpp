@@ -19,7 +19,8 @@ class SweepTransforms {
     /// Forgets the previous scan's times.
     void clear() {
         if (slots_.empty()) slots_.resize(kSlots);
-        for (Slot &s : slots_) s.index = kEmpty;
+        for (const std::uint32_t i : used_slots_) slots_[i].index = kEmpty;  // not all 16384
+        used_slots_.clear();
         times_.clear();
         overflow_ = false;
     }
@@ -35,6 +36,7 @@ class SweepTransforms {
                     return;
                 }
                 s = Slot{bitsOf(t), static_cast<std::uint32_t>(times_.size())};
+                used_slots_.push_back(static_cast<std::uint32_t>(i));
                 times_.push_back(t);
                 return;
             }
@@ -80,6 +82,7 @@ class SweepTransforms {
     }
 
     std::vector<Slot> slots_;
+    std::vector<std::uint32_t> used_slots_;  // the slots clear() empties
     std::vector<double> times_;
     std::vector<Eigen::Isometry3d> transforms_;
     bool overflow_ = false;

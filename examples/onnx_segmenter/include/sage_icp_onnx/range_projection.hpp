@@ -16,12 +16,25 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <stdexcept>
 #include <vector>
 
 #include "sage_icp/segmenter.hpp"
 
 namespace sage_icp::onnx {
+
+/// How the loops below run: `for_range(n, body)` must call body(begin, end) on disjoint ranges
+/// covering [0, n), in any order and on any threads. Every element is independent of the others,
+/// so the results do not depend on the split. The default runs body(0, n); OnnxSegmenter passes
+/// OpenCV's parallel_for_, so that these loops share the network's thread pool (an OpenMP pool
+/// beside OpenCV's spins on the same two cores: bench/RESULTS.md, issue 19).
+using RangeBody = std::function<void(std::size_t begin, std::size_t end)>;
+using ForRange = std::function<void(std::size_t n, const RangeBody &body)>;
+
+inline void serialForRange(std::size_t n, const RangeBody &body) {
+    if (n > 0) body(0, n);
+}
 
 struct ProjectionSetting {
     int height = 64;
@@ -47,11 +60,14 @@ struct RangeProjection {
     std::vector<float> range;         ///< per point [m]
 };
 
-/// Projects n points; `out` keeps its buffers between calls.
+/// Projects n points; `out` keeps its buffers between calls. The trigonometry per point and the
+/// channels per pixel run through `for_range`; which point owns a pixel is decided in one serial
+/// pass in point order.
 inline void project(const SegmenterPoint *points,
                     std::size_t n,
                     const ProjectionSetting &s,
-                    RangeProjection &out) {
+                    RangeProjection &out,
+                    const ForRange &for_range = serialForRange) {
     const int H = s.height, W = s.width;
     if (H <= 0 || W <= 0) throw std::invalid_argument("range projection: image size must be > 0");
     const double pi = 3.14159265358979323846;
@@ -60,41 +76,54 @@ inline void project(const SegmenterPoint *points,
     if (!(fov > 0.0)) throw std::invalid_argument("range projection: need fov_up > fov_down");
     out.height = H;
     out.width = W;
-    out.owner.assign(static_cast<std::size_t>(H) * W, -1);
-    out.channels.assign(static_cast<std::size_t>(kNumChannels) * H * W, 0.0f);
-    out.pixel.assign(n, -1);
-    out.range.assign(n, 0.0f);
     const std::size_t plane = static_cast<std::size_t>(H) * W;
+    out.owner.assign(plane, -1);
+    out.channels.resize(static_cast<std::size_t>(kNumChannels) * plane);
+    out.pixel.resize(n);
+    out.range.resize(n);
+    for_range(n, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t i = begin; i < end; ++i) {
+            const SegmenterPoint &p = points[i];
+            const double x = p.x, y = p.y, z = p.z;
+            const double r = std::sqrt(x * x + y * y + z * z);
+            out.pixel[i] = -1;
+            out.range[i] = 0.0f;
+            if (!std::isfinite(r) || !(r > 1e-3)) continue;
+            const double pitch = std::asin(std::clamp(z / r, -1.0, 1.0));
+            const double yaw = std::atan2(y, x);
+            const double uf = std::floor(0.5 * (1.0 - yaw / pi) * W);
+            const double vf = std::floor((1.0 - (pitch - down) / fov) * H);
+            const int u = static_cast<int>(std::clamp(uf, 0.0, double(W - 1)));
+            const int v = static_cast<int>(std::clamp(vf, 0.0, double(H - 1)));
+            out.pixel[i] = v * W + u;
+            out.range[i] = static_cast<float>(r);
+        }
+    });
     for (std::size_t i = 0; i < n; ++i) {
-        const SegmenterPoint &p = points[i];
-        const double x = p.x, y = p.y, z = p.z;
-        const double r = std::sqrt(x * x + y * y + z * z);
-        if (!std::isfinite(r) || !(r > 1e-3)) continue;
-        const double pitch = std::asin(std::clamp(z / r, -1.0, 1.0));
-        const double yaw = std::atan2(y, x);
-        const double uf = std::floor(0.5 * (1.0 - yaw / pi) * W);
-        const double vf = std::floor((1.0 - (pitch - down) / fov) * H);
-        const int u = static_cast<int>(std::clamp(uf, 0.0, double(W - 1)));
-        const int v = static_cast<int>(std::clamp(vf, 0.0, double(H - 1)));
-        const std::int32_t pix = v * W + u;
-        out.pixel[i] = pix;
-        out.range[i] = static_cast<float>(r);
+        const std::int32_t pix = out.pixel[i];
+        if (pix < 0) continue;
         std::int32_t &o = out.owner[static_cast<std::size_t>(pix)];
         // Nearest wins; on equal ranges the earlier point keeps the pixel (as train.py).
         if (o < 0 || out.range[i] < out.range[static_cast<std::size_t>(o)]) {
             o = static_cast<std::int32_t>(i);
         }
     }
-    for (std::size_t pix = 0; pix < plane; ++pix) {
-        const std::int32_t o = out.owner[pix];
-        if (o < 0) continue;
-        const SegmenterPoint &p = points[static_cast<std::size_t>(o)];
-        out.channels[kRange * plane + pix] = out.range[static_cast<std::size_t>(o)];
-        out.channels[kX * plane + pix] = p.x;
-        out.channels[kY * plane + pix] = p.y;
-        out.channels[kZ * plane + pix] = p.z;
-        out.channels[kRemission * plane + pix] = p.remission;
-    }
+    for_range(plane, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t pix = begin; pix < end; ++pix) {
+            const std::int32_t o = out.owner[pix];
+            float *c = out.channels.data() + pix;
+            if (o < 0) {
+                for (int ch = 0; ch < kNumChannels; ++ch) c[ch * plane] = 0.0f;
+                continue;
+            }
+            const SegmenterPoint &p = points[static_cast<std::size_t>(o)];
+            c[kRange * plane] = out.range[static_cast<std::size_t>(o)];
+            c[kX * plane] = p.x;
+            c[kY * plane] = p.y;
+            c[kZ * plane] = p.z;
+            c[kRemission * plane] = p.remission;
+        }
+    });
 }
 
 /// One class per point from one class per pixel (`pixel_class`, H x W; only owned pixels are
@@ -105,21 +134,17 @@ inline void backProject(const RangeProjection &proj,
                         const std::int32_t *pixel_class,
                         int num_classes,
                         const BackProjectionSetting &s,
-                        std::vector<std::int32_t> &point_class) {
+                        std::vector<std::int32_t> &point_class,
+                        const ForRange &for_range = serialForRange) {
     const int H = proj.height, W = proj.width, half = s.window / 2;
     const std::size_t n = proj.pixel.size();
     const std::size_t k_max = static_cast<std::size_t>(std::max(s.k, 1));
     point_class.assign(n, -1);
-    const auto count_n = static_cast<std::int64_t>(n);
-    // Points are independent: the result does not depend on the number of threads.
-#pragma omp parallel
-    {
+    for_range(n, [&](std::size_t begin, std::size_t end) {
         // The k nearest candidates in range, kept sorted by insertion (k is small, the window too).
         std::vector<std::pair<float, std::int32_t>> best(k_max + 1);
         std::vector<int> votes(static_cast<std::size_t>(std::max(num_classes, 1)), 0);
-#pragma omp for schedule(static)
-        for (std::int64_t ii = 0; ii < count_n; ++ii) {
-            const auto i = static_cast<std::size_t>(ii);
+        for (std::size_t i = begin; i < end; ++i) {
             const std::int32_t pix = proj.pixel[i];
             if (pix < 0) continue;
             if (proj.owner[static_cast<std::size_t>(pix)] == static_cast<std::int32_t>(i)) {
@@ -160,7 +185,7 @@ inline void backProject(const RangeProjection &proj,
             }
             point_class[i] = winner;
         }
-    }
+    });
 }
 
 }  // namespace sage_icp::onnx
