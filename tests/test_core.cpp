@@ -7,8 +7,11 @@
 #include <set>
 #include <tuple>
 
+#include <Eigen/Eigenvalues>
+
 #include "sage_icp/adaptive_threshold.hpp"
 #include "sage_icp/detail/spatial_order.hpp"
+#include "sage_icp/detail/symmetric_eigen.hpp"
 #include "sage_icp/policies/ignore_labels.hpp"
 #include "sage_icp/policies/voxel_hash_map.hpp"
 #include "sage_icp/preprocessing.hpp"
@@ -46,6 +49,74 @@ TEST_CASE("se3Exp matches the Lie-algebra series on small twists", "[se3]") {
         series += term;
     }
     CHECK((se3Exp(xi).matrix() - series).norm() < 1e-12);
+}
+
+namespace {
+/// Random symmetric N x N matrices of the shapes an information matrix takes: positive definite,
+/// rank-deficient (a plane or a tunnel leaves directions at 0), with a repeated eigenvalue,
+/// indefinite, graded over orders of magnitude, diagonal, zero.
+template <int N>
+Eigen::Matrix<double, N, N> randomSymmetric(std::mt19937_64 &rng, int kind) {
+    using M = Eigen::Matrix<double, N, N>;
+    M B;
+    for (int i = 0; i < N * N; ++i) B(i) = uniform(rng, -1.0, 1.0);
+    const Eigen::HouseholderQR<M> qr(B);
+    const M Q = qr.householderQ();
+    Eigen::Matrix<double, N, 1> d;
+    for (int i = 0; i < N; ++i) d(i) = uniform(rng, 0.0, 1.0);
+    switch (kind % 7) {
+        case 0:
+            return B * B.transpose();
+        case 1:  // rank-deficient
+            for (int i = 0; i < N / 2; ++i) d(i) = 0.0;
+            break;
+        case 2:  // repeated
+            for (int i = 1; i < N; ++i) d(i) = d(0);
+            break;
+        case 3:  // indefinite
+            return B + B.transpose();
+        case 4:  // graded
+            for (int i = 0; i < N; ++i) d(i) = std::pow(10.0, -2.0 * i);
+            break;
+        case 5:
+            return d.asDiagonal();
+        case 6:
+            return M::Zero();
+    }
+    return Q * d.asDiagonal() * Q.transpose();
+}
+
+template <int N>
+void checkSymmetricEigen() {
+    using M = Eigen::Matrix<double, N, N>;
+    std::mt19937_64 rng(11);
+    for (int k = 0; k < 700; ++k) {
+        const M A = randomSymmetric<N>(rng, k);
+        const auto eig = detail::symmetricEigen(A);
+        const double scale = std::max(A.norm(), 1e-300);
+        INFO("N " << N << ", case " << k % 7 << ", A\n" << A);
+        for (int i = 1; i < N; ++i) CHECK(eig.values(i - 1) <= eig.values(i));
+        CHECK((A * eig.vectors - eig.vectors * eig.values.asDiagonal()).norm() < 1e-13 * scale);
+        CHECK((eig.vectors.transpose() * eig.vectors - M::Identity()).norm() < 1e-13);
+        // The same spectrum as Eigen's solver (whose vectors differ in sign and within a
+        // repeated eigenvalue's subspace).
+        const Eigen::SelfAdjointEigenSolver<M> reference(A);
+        CHECK((eig.values - reference.eigenvalues()).cwiseAbs().maxCoeff() < 1e-13 * scale);
+    }
+}
+}  // namespace
+
+TEST_CASE("symmetricEigen decomposes symmetric matrices of every shape and size", "[core]") {
+    checkSymmetricEigen<2>();
+    checkSymmetricEigen<3>();
+    checkSymmetricEigen<6>();
+    // Only the upper triangle is read.
+    Eigen::Matrix3d upper;
+    upper << 2.0, 1.0, 0.0, 99.0, 2.0, 0.0, -7.0, 5.0, 3.0;
+    const auto eig = detail::symmetricEigen(upper);
+    CHECK(eig.values(0) == Approx(1.0));
+    CHECK(eig.values(1) == Approx(3.0));
+    CHECK(eig.values(2) == Approx(3.0));
 }
 
 TEST_CASE("voxel indices floor toward negative infinity", "[voxel]") {

@@ -222,6 +222,12 @@ TEST_CASE("malformed .pcd files name the file and the problem", "[io][scan_files
          "binary data holds 20 bytes, but 2 points of 12 bytes need 24 (truncated)"},
         {"binary trailing", bin2 + std::string(25, '\0'),
          "1 bytes after the last of the 2 points (POINTS does not match the data)"},
+        {"a field of 10^8 values",  // found by fuzz_pcd: once expanded value by value, 2 GiB
+         "FIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 100000000\n"
+         "POINTS 1\nDATA binary\n" +
+             std::string(24, '\0'),
+         "one point of the header's fields has 100000003 values (400000012 bytes), more than "
+         "the 24 bytes of data"},
         {"binary huge",
          header("x y z", "4 4 4", "F F F", "4000000000000", "binary") + std::string(24, '\0'),
          "(truncated)"},

@@ -29,6 +29,7 @@
 #include <cstddef>
 
 #include "sage_icp/detail/setting_check.hpp"
+#include "sage_icp/detail/symmetric_eigen.hpp"
 #include "sage_icp/labelled_cloud.hpp"
 #include "sage_icp/se3.hpp"
 
@@ -176,9 +177,9 @@ AlignmentReport checkAlignment(const LabelledCloud &source,
     Vector6d scale = Vector6d::Ones();
     scale.tail<3>().setConstant(1.0 / report.characteristic_range);
     const Eigen::Matrix<double, 6, 6> Hn = scale.asDiagonal() * (H / n) * scale.asDiagonal();
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(Hn);
-    report.information = eig.eigenvalues();
-    report.directions = eig.eigenvectors();
+    const detail::SymmetricEigen<6> eig = detail::symmetricEigen(Hn);
+    report.information = eig.values;
+    report.directions = eig.vectors;
     for (int k = 0; k < 6; ++k)
         report.degenerate_directions += report.information(k) < setting.min_information;
     return report;

@@ -185,7 +185,7 @@ DynamicRemovalResult detectDynamicInstances(const LabelledCloud &cloud,
     {
         const double r = ratio ? setting.search_radius : setting.reference_radius;
         const detail::StaticNeighbourhood near(
-            cloud, labels, pointsOf([](std::size_t) { return true; }), r, !ratio);
+            cloud, labels, pointsOf([](std::size_t) { return true; }), r, !ratio, num_threads);
         detail::parallelFor(clusters.count(), num_threads, [&](std::size_t c) {
             if (members[c].empty()) return;
             DynamicInstance &inst = decided[c];
@@ -205,7 +205,7 @@ DynamicRemovalResult detectDynamicInstances(const LabelledCloud &cloud,
         const auto wide_points = pointsOf(undecided);
         if (!wide_points.empty()) {
             const detail::StaticNeighbourhood wide(cloud, labels, wide_points,
-                                                   setting.max_search_radius);
+                                                   setting.max_search_radius, false, num_threads);
             detail::parallelFor(clusters.count(), num_threads, [&](std::size_t c) {
                 if (members[c].empty() || !undecided(c)) return;
                 DynamicInstance &inst = decided[c];

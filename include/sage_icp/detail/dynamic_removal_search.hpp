@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "sage_icp/detail/cell_index.hpp"
+#include "sage_icp/detail/parallel.hpp"
 #include "sage_icp/labelled_cloud.hpp"
 #include "sage_icp/voxel.hpp"
 
@@ -61,23 +62,35 @@ inline double squaredDistance(const Eigen::Vector3d &a, const Eigen::Vector3d &b
 class StaticNeighbourhood {
   public:
     /// Static points: non-zero labels that are not dynamic. `max_radius` bounds every later query.
-    /// `with_multiplicity`: countWithMultiplicity will be asked (it needs a k-d tree).
+    /// `with_multiplicity`: countWithMultiplicity will be asked (it needs a k-d tree). The scan is
+    /// tested in parallel blocks and gathered in input order: the same points for any `threads`.
     template <class Labels>
     StaticNeighbourhood(const LabelledCloud &cloud,
                         const Labels &labels,
                         const std::vector<Eigen::Vector3d> &vehicle_points,
                         double max_radius,
-                        bool with_multiplicity = false)
+                        bool with_multiplicity = false,
+                        int threads = 1)
         : max_radius_(max_radius), adaptor_{points_} {
         CellSet vehicle_cells;
         for (const auto &p : vehicle_points) vehicle_cells.insert(toVoxel(p, max_radius));
         const CellSet near_cells = withNeighbours(vehicle_cells);
+        enum : std::uint8_t { kFar, kStatic, kLandmark };
+        std::vector<std::uint8_t> kind(cloud.size());
+        constexpr std::size_t kBlock = 8192;
+        parallelFor((cloud.size() + kBlock - 1) / kBlock, threads, [&](std::size_t b) {
+            const std::size_t end = std::min(cloud.size(), (b + 1) * kBlock);
+            for (std::size_t i = b * kBlock; i < end; ++i) {
+                const Label l = cloud.labels[i];
+                if (l == 0 || labels.isDynamic(l)) continue;
+                if (near_cells.count(toVoxel(cloud.points[i], max_radius)) == 0) continue;
+                kind[i] = labels.isLandmark(l) ? kLandmark : kStatic;
+            }
+        });
         for (std::size_t i = 0; i < cloud.size(); ++i) {
-            const Label l = cloud.labels[i];
-            if (l == 0 || labels.isDynamic(l)) continue;
-            if (near_cells.count(toVoxel(cloud.points[i], max_radius)) == 0) continue;
+            if (kind[i] == kFar) continue;
             points_.push_back(cloud.points[i]);
-            landmark_.push_back(labels.isLandmark(l) ? 1 : 0);
+            landmark_.push_back(kind[i] == kLandmark ? 1 : 0);
         }
         if (with_multiplicity) {
             tree_ = std::make_unique<PointVectorTree>(
@@ -194,44 +207,33 @@ inline std::array<std::vector<Eigen::Vector3d>, 2> endsOf(
 }
 
 /// The previous scan's vehicle points, for RDI's motion check: which fraction of an instance's
-/// points has one of them within a radius. They are a few thousand at most, so the tree holds all
-/// of them (StaticNeighbourhood's cell filter pays off only on a whole scan).
+/// points has one of them within a radius. A grid of cell edge the radius answers "any point
+/// within it" from the 27 cells around the query, with the k-d tree's distance and comparison, so
+/// the same points count as with the nanoflann tree it replaces, which took longer to build than
+/// its queries took (bench/RESULTS.md, issue 15: the motion check's grid).
 class PreviousScanNeighbourhood {
   public:
     /// `previous` (kept by reference: it must outlive this) in the queries' coordinates.
     PreviousScanNeighbourhood(const std::vector<Eigen::Vector3d> &previous, double radius)
-        : radius_(radius),
-          adaptor_{previous},
-          tree_(3, adaptor_, nanoflann::KDTreeSingleIndexAdaptorParams(10)) {}
+        : radius2_(radius * radius), previous_(previous), grid_(previous, radius) {}
 
     /// The fraction of `queries` with a point within the radius (0 for no queries).
     double support(const std::vector<Eigen::Vector3d> &queries) const {
-        if (queries.empty() || adaptor_.points.empty()) return 0.0;
+        if (queries.empty() || previous_.empty()) return 0.0;
         std::size_t hits = 0;
         for (const auto &q : queries) {
-            AnyWithin any{radius_ * radius_};
-            tree_.findNeighbors(any, q.data(), nanoflann::SearchParams());
-            hits += any.found ? 1 : 0;
+            const bool none = grid_.forEachNear(toVoxel(q, grid_.cellSize()), [&](std::uint32_t k) {
+                return squaredDistance(q, previous_[k]) >= radius2_;  // false: stop, found one
+            });
+            hits += none ? 0 : 1;
         }
         return static_cast<double>(hits) / static_cast<double>(queries.size());
     }
 
   private:
-    // nanoflann result set that stops at the first point within the radius (squared distances).
-    struct AnyWithin {
-        double radius2;
-        bool found = false;
-        bool addPoint(double d2, std::uint32_t) {
-            if (d2 < radius2) found = true;
-            return !found;
-        }
-        double worstDist() const { return radius2; }
-        bool full() const { return true; }
-    };
-
-    double radius_;
-    PointVectorAdaptor adaptor_;
-    PointVectorTree tree_;
+    double radius2_;
+    const std::vector<Eigen::Vector3d> &previous_;
+    CellIndex grid_;
 };
 
 }  // namespace sage_icp::detail

@@ -158,10 +158,18 @@ inline LabelledScan readPcd(const std::filesystem::path &file) {
             throw KittiFormatError(file, "records of over 4 GiB per point");
         }
     }
+    // Every value of a point takes at least a byte in either encoding: a header whose first point
+    // alone could not fit in the file is refused before its fields are expanded value by value.
+    const std::uint64_t available = bytes.size() - pos;
+    if (available < (data == "binary" ? record : values_per_point)) {
+        throw KittiFormatError(file, "one point of the header's fields has " +
+                                         std::to_string(values_per_point) + " values (" +
+                                         std::to_string(record) + " bytes), more than the " +
+                                         std::to_string(available) + " bytes of data");
+    }
     const FieldMap map = mapFields(fields, file);
 
     if (data == "binary") {
-        const std::uint64_t available = bytes.size() - pos;
         if (available / record < points) {
             throw KittiFormatError(
                 file, "binary data holds " + std::to_string(available) + " bytes, but " +
