@@ -273,6 +273,54 @@ TEST_CASE("RDI's motion check keeps a vehicle the previous scan shows standing s
     CHECK(first.removed_points == paper.removed_points);
 }
 
+TEST_CASE("RDI's counts equal brute force when noisy labels crowd the instances together",
+          "[rdi]") {
+    // An 8 x 8 m patch at about 0.2 m spacing, jittered, on two levels, with a fifth of its points
+    // labelled car at random: the instances touch one another, so every static point is near
+    // several of them. Two more cars float 0.9 m and 1.6 m above the patch, beyond d_r of any
+    // static point, so the radius widens for them (step 5) to 1 m and to 2 m.
+    std::mt19937_64 rng(11);
+    const auto u = [&rng] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+    const Label statics[] = {kRoad, kParking, kSidewalk, kBuilding, kPole};
+    LabelledCloud cloud;
+    for (int level = 0; level < 2; ++level) {
+        for (int i = 0; i < 40; ++i) {
+            for (int j = 0; j < 40; ++j) {
+                const Eigen::Vector3d p(0.2 * i + 0.1 * u(), 0.2 * j + 0.1 * u(), 0.6 * level);
+                cloud.push_back(p, u() < 0.2 ? kCar : statics[rng() % 5]);
+            }
+        }
+    }
+    for (const double height : {1.5, 2.2}) {
+        for (int k = 0; k < 10; ++k) cloud.push_back({3.0 + 0.1 * k, 3.0, height}, kCar);
+    }
+    DynamicRemovalSetting setting;
+    setting.remove_small_clusters = false;
+    const auto result = sage_icp::detectDynamicInstances(cloud, SemanticKittiLabels(), setting, 1);
+    REQUIRE(result.instances.size() >= 5);
+    std::map<double, int> widened;
+    for (const auto &inst : result.instances) {
+        std::size_t num_static = 0, num_landmark = 0;
+        bruteForce(cloud, membersOf(cloud, inst.first_point, setting.cluster_tolerance),
+                   inst.search_radius, true, num_static, num_landmark);
+        CHECK(inst.static_points == num_static);
+        CHECK(inst.landmark_points == num_landmark);
+        ++widened[inst.search_radius];
+    }
+    CHECK(widened[1.0] == 1);
+    CHECK(widened[2.0] == 1);
+    for (const int threads : {2, 3}) {
+        const auto other =
+            sage_icp::detectDynamicInstances(cloud, SemanticKittiLabels(), setting, threads);
+        REQUIRE(other.instances.size() == result.instances.size());
+        for (std::size_t k = 0; k < other.instances.size(); ++k) {
+            CHECK(other.instances[k].static_points == result.instances[k].static_points);
+            CHECK(other.instances[k].landmark_points == result.instances[k].landmark_points);
+        }
+        CHECK(other.removed == result.removed);
+    }
+}
+
 TEST_CASE("RDI: results do not depend on the thread count", "[rdi]") {
     LabelledCloud cloud;
     addGround(cloud);
@@ -471,3 +519,73 @@ TEST_CASE("RDI on simulated urban and highway scans: moving removed, parked kept
     }
 }
 #endif
+
+TEST_CASE("removeFlagged keeps the unflagged points in order, labels with them", "[rdi]") {
+    std::mt19937_64 rng(5);
+    for (const std::size_t n : std::vector<std::size_t>{0, 1, 2, 7, 100}) {
+        for (int trial = 0; trial < 20; ++trial) {
+            LabelledCloud cloud;
+            for (std::size_t i = 0; i < n; ++i) {
+                cloud.push_back(Eigen::Vector3d(static_cast<double>(i), 0, 0),
+                                static_cast<Label>(i + 1));
+            }
+            // Trials 0 and 1: nothing and everything flagged; then random flags.
+            std::vector<bool> removed(n);
+            for (std::size_t i = 0; i < n; ++i) {
+                removed[i] = trial == 1 || (trial > 1 && rng() % 3 == 0);
+            }
+            const LabelledCloud kept = sage_icp::withoutRemoved(cloud, removed);
+            std::vector<std::size_t> expected;
+            for (std::size_t i = 0; i < n; ++i) {
+                if (!removed[i]) expected.push_back(i);
+            }
+            REQUIRE(kept.size() == expected.size());
+            REQUIRE(kept.labels.size() == expected.size());
+            for (std::size_t k = 0; k < expected.size(); ++k) {
+                CHECK(kept.points[k].x() == static_cast<double>(expected[k]));
+                CHECK(kept.labels[k] == static_cast<Label>(expected[k] + 1));
+            }
+        }
+    }
+    LabelledCloud two;
+    two.push_back({0, 0, 0}, 1);
+    two.push_back({1, 0, 0}, 1);
+    CHECK_THROWS_AS(sage_icp::removeFlagged(two, std::vector<bool>(3)), std::invalid_argument);
+}
+
+TEST_CASE("RDI with buffers kept from call to call equals RDI without them", "[rdi]") {
+    // A large scene, a small one, then the large one again, through one set of buffers (and a
+    // copy of a stage, which must not share them): the same instances as fresh calls.
+    LabelledCloud large, small;
+    addGround(large);
+    for (int k = 0; k < 8; ++k) addCar(large, {-16.0 + 5.0 * k, (k % 2) ? 7.5 : 2.0 * k - 6.0, 0});
+    addGround(small);
+    addCar(small, {0.0, 7.5, 0});
+    addCar(small, {6.0, 1.0, 3.0});  // floating: the radius widens
+    DynamicRemovalSetting setting;
+    const SemanticKittiLabels labels;
+    sage_icp::detail::DynamicRemovalBuffers buffers;
+    for (const LabelledCloud *cloud : {&large, &small, &large}) {
+        const auto fresh = sage_icp::detectDynamicInstances(*cloud, labels, setting, 2);
+        const auto reused =
+            sage_icp::detectDynamicInstances(*cloud, labels, setting, 2, nullptr, &buffers);
+        CHECK(reused.removed == fresh.removed);
+        REQUIRE(reused.instances.size() == fresh.instances.size());
+        for (std::size_t k = 0; k < fresh.instances.size(); ++k) {
+            CHECK(reused.instances[k].static_points == fresh.instances[k].static_points);
+            CHECK(reused.instances[k].landmark_points == fresh.instances[k].landmark_points);
+            CHECK(reused.instances[k].search_radius == fresh.instances[k].search_radius);
+        }
+    }
+    sage_icp::RemoveDynamicInstances stage(setting);
+    LabelledCloud first = large;
+    sage_icp::DynamicRemovalResult result;
+    stage.apply(first, labels, Eigen::Isometry3d::Identity(), 1, result);
+    sage_icp::RemoveDynamicInstances copy = stage;
+    LabelledCloud a = small, b = small;
+    sage_icp::DynamicRemovalResult ra, rb;
+    stage.apply(a, labels, Eigen::Isometry3d::Identity(), 1, ra);
+    copy.apply(b, labels, Eigen::Isometry3d::Identity(), 1, rb);
+    CHECK(ra.removed == rb.removed);
+    CHECK(a.points == b.points);
+}

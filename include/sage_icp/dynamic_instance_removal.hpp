@@ -128,14 +128,18 @@ struct PreviousScan {
 };
 
 /// Decides, for every vehicle instance of `cloud`, whether it is parked; see the header comment.
-/// `previous` (may be null) enables step 6 when `setting.motion_check` is on.
+/// `previous` (may be null) enables step 6 when `setting.motion_check` is on. `buffers` (may be
+/// null) lend storage kept from the last call, which a sequence of calls then reuses.
 template <class Labels>
 DynamicRemovalResult detectDynamicInstances(const LabelledCloud &cloud,
                                             const Labels &labels,
                                             const DynamicRemovalSetting &setting,
                                             int num_threads = 1,
-                                            const PreviousScan *previous = nullptr) {
+                                            const PreviousScan *previous = nullptr,
+                                            detail::DynamicRemovalBuffers *buffers = nullptr) {
     setting.validate();
+    detail::DynamicRemovalBuffers own_buffers;
+    detail::DynamicRemovalBuffers &kept = buffers != nullptr ? *buffers : own_buffers;
     DynamicRemovalResult result;
     result.removed.assign(cloud.size(), false);
     std::vector<std::uint32_t> vehicle;
@@ -164,14 +168,21 @@ DynamicRemovalResult detectDynamicInstances(const LabelledCloud &cloud,
     // Static points near the instances only (small clusters need no evidence), at the first
     // radius; a second, wider neighbourhood is built only around instances it leaves undecided.
     const bool ratio = setting.rule == DynamicRemovalSetting::Rule::kLandmarkRatio;
+    struct InstancePoints {
+        std::vector<Eigen::Vector3d> points;
+        std::vector<std::uint32_t> instance;  ///< of each point: its index into `cluster`
+        std::vector<std::uint32_t> cluster;   ///< of each instance
+    };
     const auto pointsOf = [&](auto &&selected) {
-        std::vector<Eigen::Vector3d> pts;
+        InstancePoints out;
         for (std::size_t c = 0; c < clusters.count(); ++c) {
-            if (!members[c].empty() && selected(c)) {
-                pts.insert(pts.end(), members[c].begin(), members[c].end());
-            }
+            if (members[c].empty() || !selected(c)) continue;
+            out.points.insert(out.points.end(), members[c].begin(), members[c].end());
+            out.instance.insert(out.instance.end(), members[c].size(),
+                                static_cast<std::uint32_t>(out.cluster.size()));
+            out.cluster.push_back(static_cast<std::uint32_t>(c));
         }
-        return pts;
+        return out;
     };
     std::vector<DynamicInstance> decided(clusters.count());
     const auto decide = [&](DynamicInstance &inst) {
@@ -182,41 +193,55 @@ DynamicRemovalResult detectDynamicInstances(const LabelledCloud &cloud,
                   : static_cast<double>(inst.landmark_points) / static_cast<double>(inst.size);
         inst.parked = inst.theta > setting.theta0;
     };
+    // The paper's counts of `of`'s instances at radius r, all at once.
+    const auto countUnique = [&](const detail::StaticNeighbourhood &near, const InstancePoints &of,
+                                 double r) {
+        std::vector<std::size_t> num_static(of.cluster.size()), num_landmark(of.cluster.size());
+        near.countUnique(of.points, of.instance, r, num_threads, num_static, num_landmark);
+        for (std::size_t j = 0; j < of.cluster.size(); ++j) {
+            DynamicInstance &inst = decided[of.cluster[j]];
+            inst.static_points = num_static[j];
+            inst.landmark_points = num_landmark[j];
+            inst.search_radius = r;
+        }
+    };
     {
         const double r = ratio ? setting.search_radius : setting.reference_radius;
-        const detail::StaticNeighbourhood near(
-            cloud, labels, pointsOf([](std::size_t) { return true; }), r, !ratio, num_threads);
-        detail::parallelFor(clusters.count(), num_threads, [&](std::size_t c) {
-            if (members[c].empty()) return;
-            DynamicInstance &inst = decided[c];
-            inst.first_point = first[c];
-            inst.size = members[c].size();
-            inst.search_radius = r;
-            if (ratio) {
-                near.countUnique(members[c], r, inst.static_points, inst.landmark_points);
-            } else {
-                near.countWithMultiplicity(members[c], r, inst.static_points, inst.landmark_points);
-            }
-            decide(inst);
-        });
-    }
-    const auto undecided = [&](std::size_t c) { return decided[c].static_points == 0; };
-    if (ratio && setting.max_search_radius > setting.search_radius) {
-        const auto wide_points = pointsOf(undecided);
-        if (!wide_points.empty()) {
-            const detail::StaticNeighbourhood wide(cloud, labels, wide_points,
-                                                   setting.max_search_radius, false, num_threads);
-            detail::parallelFor(clusters.count(), num_threads, [&](std::size_t c) {
-                if (members[c].empty() || !undecided(c)) return;
-                DynamicInstance &inst = decided[c];
-                double r = setting.search_radius;
-                while (inst.static_points == 0 && r < setting.max_search_radius) {
-                    r = std::min(2.0 * r, setting.max_search_radius);
-                    wide.countUnique(members[c], r, inst.static_points, inst.landmark_points);
-                }
-                inst.search_radius = r;
-                decide(inst);
+        const InstancePoints all = pointsOf([](std::size_t) { return true; });
+        detail::StaticNeighbourhood &near = kept.near;
+        near.build(cloud, labels, all.points, r, !ratio, num_threads);
+        for (const std::uint32_t c : all.cluster) {
+            decided[c].first_point = first[c];
+            decided[c].size = members[c].size();
+            decided[c].search_radius = r;
+        }
+        if (ratio) {
+            countUnique(near, all, r);
+        } else {
+            detail::parallelFor(all.cluster.size(), num_threads, [&](std::size_t j) {
+                DynamicInstance &inst = decided[all.cluster[j]];
+                near.countWithMultiplicity(members[all.cluster[j]], r, inst.static_points,
+                                           inst.landmark_points);
             });
+        }
+        for (const std::uint32_t c : all.cluster) decide(decided[c]);
+    }
+    // Step 5: the radius doubled for the instances without a static point, all at once per radius.
+    if (ratio && setting.max_search_radius > setting.search_radius) {
+        const auto undecided = [&](std::size_t c) { return decided[c].static_points == 0; };
+        const InstancePoints wide_points = pointsOf(undecided);
+        if (!wide_points.points.empty()) {
+            detail::StaticNeighbourhood &wide = kept.wide;
+            wide.build(cloud, labels, wide_points.points, setting.max_search_radius, false,
+                       num_threads);
+            double r = setting.search_radius;
+            while (r < setting.max_search_radius) {
+                r = std::min(2.0 * r, setting.max_search_radius);
+                const InstancePoints still = pointsOf(undecided);
+                if (still.points.empty()) break;
+                countUnique(wide, still, r);
+            }
+            for (const std::uint32_t c : wide_points.cluster) decide(decided[c]);
         }
     }
 
@@ -274,8 +299,10 @@ inline void removeFlagged(LabelledCloud &cloud, const std::vector<bool> &removed
             "dynamic_instance_removal.hpp: " + std::to_string(removed.size()) + " flags for " +
             std::to_string(cloud.size()) + " points");
     }
-    std::size_t kept = 0;
-    for (std::size_t i = 0; i < cloud.size(); ++i) {
+    // The points before the first flagged one stay where they are.
+    std::size_t kept =
+        static_cast<std::size_t>(std::find(removed.begin(), removed.end(), true) - removed.begin());
+    for (std::size_t i = kept; i < cloud.size(); ++i) {
         if (removed[i]) continue;
         cloud.points[kept] = cloud.points[i];
         cloud.labels[kept] = cloud.labels[i];

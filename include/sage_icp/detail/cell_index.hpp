@@ -19,8 +19,8 @@ using CellSet = tsl::robin_set<Voxel, VoxelHash>;
 
 /// The cells of `cells` and their 26 neighbours: every cell that can hold a point within one cell
 /// edge of a point in `cells`.
-inline CellSet withNeighbours(const CellSet &cells) {
-    CellSet out;
+inline void withNeighbours(const CellSet &cells, CellSet &out) {
+    out.clear();
     for (const Voxel &c : cells) {
         for (int dx = -1; dx <= 1; ++dx) {
             for (int dy = -1; dy <= 1; ++dy) {
@@ -28,15 +28,22 @@ inline CellSet withNeighbours(const CellSet &cells) {
             }
         }
     }
-    return out;
 }
 
 class CellIndex {
   public:
     static constexpr std::uint32_t kNoCell = ~std::uint32_t{0};
 
-    CellIndex(const std::vector<Eigen::Vector3d> &points, double cell)
-        : cell_size_(cell), cell_of_point_(points.size()) {
+    CellIndex() = default;
+    CellIndex(const std::vector<Eigen::Vector3d> &points, double cell) { rebuild(points, cell); }
+
+    /// Indexes `points` anew, reusing this index's storage (a frame allocates nothing once the
+    /// sizes have been reached: fresh pages cost more than the indexing, bench/RESULTS.md).
+    void rebuild(const std::vector<Eigen::Vector3d> &points, double cell) {
+        cell_size_ = cell;
+        cell_of_key_.clear();
+        keys_.clear();
+        cell_of_point_.resize(points.size());
         for (std::size_t i = 0; i < points.size(); ++i) {
             const Voxel key = toVoxel(points[i], cell_size_);
             const auto [it, inserted] =
@@ -47,10 +54,10 @@ class CellIndex {
         start_.assign(keys_.size() + 1, 0);
         for (const std::uint32_t c : cell_of_point_) ++start_[c + 1];
         for (std::size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
-        std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
+        fill_.assign(start_.begin(), start_.end() - 1);
         members_.resize(points.size());
         for (std::size_t i = 0; i < points.size(); ++i) {
-            members_[fill[cell_of_point_[i]]++] = static_cast<std::uint32_t>(i);
+            members_[fill_[cell_of_point_[i]]++] = static_cast<std::uint32_t>(i);
         }
     }
 
@@ -93,11 +100,40 @@ class CellIndex {
     }
 
   private:
-    double cell_size_;
+    double cell_size_ = 1.0;
     tsl::robin_map<Voxel, std::uint32_t, VoxelHash> cell_of_key_;
     std::vector<Voxel> keys_;                     ///< by cell number
     std::vector<std::uint32_t> cell_of_point_;    ///< by point
     std::vector<std::uint32_t> start_, members_;  ///< cell c's members: [start_[c], start_[c + 1])
+    std::vector<std::uint32_t> fill_;             ///< rebuild's scratch
+};
+
+/// The members of the 27 cells around a point's cell: every point of the grid that can be within
+/// one cell edge of it. Gathered once per run of queries in one cell (a scan's neighbouring points
+/// share cells) rather than once per query.
+class CellCandidates {
+  public:
+    explicit CellCandidates(const CellIndex &grid) : grid_(grid) {}
+
+    const std::vector<std::uint32_t> &around(const Eigen::Vector3d &q) {
+        const Voxel cell = toVoxel(q, grid_.cellSize());
+        if (!gathered_ || cell != cell_) {
+            members_.clear();
+            grid_.forEachNear(cell, [&](std::uint32_t k) {
+                members_.push_back(k);
+                return true;
+            });
+            cell_ = cell;
+            gathered_ = true;
+        }
+        return members_;
+    }
+
+  private:
+    const CellIndex &grid_;
+    std::vector<std::uint32_t> members_;
+    Voxel cell_ = Voxel::Zero();
+    bool gathered_ = false;
 };
 
 }  // namespace sage_icp::detail

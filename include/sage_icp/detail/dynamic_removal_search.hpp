@@ -1,11 +1,13 @@
 // The static-point neighbourhood queries of RDI (dynamic_instance_removal.hpp): the static points
 // that lie near some vehicle point, and the two counting rules. Only static points in the 27 cells
 // (edge = the search radius) around a vehicle point's cell can be within the radius of it, so the
-// neighbourhood holds just those: typically a few percent of the scan.
-//  - countUnique (the paper's rule) asks, for each static point near the instance, whether some
-//    instance point lies within the radius (a grid of the instance's points, first hit wins). A
-//    radius search per instance point instead met every static point once per instance point
-//    near it: with noisy labels, instances spread over dense ground and that multiplicity made
+// neighbourhood holds just those: typically a few percent of the scan (a bitmap of those cells'
+// columns rejects the rest of the scan cheaply).
+//  - countUnique (the paper's rule) asks, for each static point of the neighbourhood, which
+//    instances have a point within the radius (a grid of all instances' points), for all
+//    instances at once. A radius search per instance point instead met every static point once
+//    per instance point near it, and a pass per instance once per instance near it: with noisy
+//    labels, instances spread over dense ground and crowd each other, and that multiplicity made
 //    RDI most of a frame's time (bench/RESULTS.md, issue 15).
 //  - countWithMultiplicity (the reference code's rule) counts with multiplicity by definition: a
 //    nanoflann radius search per instance point, on a k-d tree built only for that rule.
@@ -30,6 +32,51 @@
 #include "sage_icp/voxel.hpp"
 
 namespace sage_icp::detail {
+
+/// The (x, y) columns of a cell set, as a bitmap over their bounding box: most of a scan lies in
+/// columns without a vehicle cell, and a bit test rejects those points before a hash lookup. Too
+/// large a box (far-apart cells without a range bound) keeps no bitmap and rejects nothing.
+class CellColumns {
+  public:
+    void rebuild(const CellSet &cells) {
+        all_ = false;
+        width_ = height_ = 0;
+        if (cells.empty()) return;
+        std::int64_t x0 = std::numeric_limits<int>::max(), y0 = x0, x1 = -x0 - 1, y1 = x1;
+        for (const Voxel &c : cells) {
+            x0 = std::min<std::int64_t>(x0, c.x());
+            x1 = std::max<std::int64_t>(x1, c.x());
+            y0 = std::min<std::int64_t>(y0, c.y());
+            y1 = std::max<std::int64_t>(y1, c.y());
+        }
+        const std::int64_t w = x1 - x0 + 1, h = y1 - y0 + 1;
+        if (w * h > kMaxColumns) {
+            all_ = true;
+            return;
+        }
+        x0_ = x0;
+        y0_ = y0;
+        width_ = w;
+        height_ = h;
+        bits_.assign(static_cast<std::size_t>(w * h), false);
+        for (const Voxel &c : cells) bits_[index(c.x(), c.y())] = true;
+    }
+    /// False when no cell of the set has column (x, y).
+    bool mayHold(int x, int y) const {
+        if (all_) return true;
+        if (x < x0_ || y < y0_ || x - x0_ >= width_ || y - y0_ >= height_) return false;
+        return bits_[index(x, y)];
+    }
+
+  private:
+    static constexpr std::int64_t kMaxColumns = std::int64_t{1} << 24;  // 2 MiB of bits
+    std::size_t index(std::int64_t x, std::int64_t y) const {
+        return static_cast<std::size_t>((y - y0_) * width_ + (x - x0_));
+    }
+    bool all_ = false;
+    std::int64_t x0_ = 0, y0_ = 0, width_ = 0, height_ = 0;  // width_ 0: an empty set, no column
+    std::vector<bool> bits_;
+};
 
 /// nanoflann adaptor over a point vector, and the k-d tree RDI searches (bench_dynamic_removal
 /// times its build).
@@ -61,9 +108,8 @@ inline double squaredDistance(const Eigen::Vector3d &a, const Eigen::Vector3d &b
 
 class StaticNeighbourhood {
   public:
-    /// Static points: non-zero labels that are not dynamic. `max_radius` bounds every later query.
-    /// `with_multiplicity`: countWithMultiplicity will be asked (it needs a k-d tree). The scan is
-    /// tested in parallel blocks and gathered in input order: the same points for any `threads`.
+    StaticNeighbourhood() : adaptor_{points_} {}
+    /// build(...) at construction.
     template <class Labels>
     StaticNeighbourhood(const LabelledCloud &cloud,
                         const Labels &labels,
@@ -71,62 +117,130 @@ class StaticNeighbourhood {
                         double max_radius,
                         bool with_multiplicity = false,
                         int threads = 1)
-        : max_radius_(max_radius), adaptor_{points_} {
-        CellSet vehicle_cells;
-        for (const auto &p : vehicle_points) vehicle_cells.insert(toVoxel(p, max_radius));
-        const CellSet near_cells = withNeighbours(vehicle_cells);
-        enum : std::uint8_t { kFar, kStatic, kLandmark };
-        std::vector<std::uint8_t> kind(cloud.size());
+        : StaticNeighbourhood() {
+        build(cloud, labels, vehicle_points, max_radius, with_multiplicity, threads);
+    }
+    // The k-d tree's adaptor refers to this object's points.
+    StaticNeighbourhood(const StaticNeighbourhood &) = delete;
+    StaticNeighbourhood &operator=(const StaticNeighbourhood &) = delete;
+
+    /// Static points: non-zero labels that are not dynamic. `max_radius` bounds every later query.
+    /// `with_multiplicity`: countWithMultiplicity will be asked (it needs a k-d tree). The scan is
+    /// tested in parallel blocks and gathered in input order: the same points for any `threads`.
+    /// Reuses the storage of the last build: over a sequence, a frame allocates nothing once the
+    /// sizes have been reached (fresh pages made RDI up to twice as slow, bench/RESULTS.md).
+    template <class Labels>
+    void build(const LabelledCloud &cloud,
+               const Labels &labels,
+               const std::vector<Eigen::Vector3d> &vehicle_points,
+               double max_radius,
+               bool with_multiplicity = false,
+               int threads = 1) {
+        max_radius_ = max_radius;
+        vehicle_cells_.clear();
+        for (const auto &p : vehicle_points) vehicle_cells_.insert(toVoxel(p, max_radius));
+        withNeighbours(vehicle_cells_, near_cells_);
+        columns_.rebuild(near_cells_);
+        // Each block gathers its own points; the blocks are joined in order.
         constexpr std::size_t kBlock = 8192;
-        parallelFor((cloud.size() + kBlock - 1) / kBlock, threads, [&](std::size_t b) {
+        blocks_.resize((cloud.size() + kBlock - 1) / kBlock);
+        parallelFor(blocks_.size(), threads, [&](std::size_t b) {
+            Gathered &out = blocks_[b];
+            out.points.clear();
+            out.landmark.clear();
             const std::size_t end = std::min(cloud.size(), (b + 1) * kBlock);
             for (std::size_t i = b * kBlock; i < end; ++i) {
                 const Label l = cloud.labels[i];
                 if (l == 0 || labels.isDynamic(l)) continue;
-                if (near_cells.count(toVoxel(cloud.points[i], max_radius)) == 0) continue;
-                kind[i] = labels.isLandmark(l) ? kLandmark : kStatic;
+                const Eigen::Vector3d &p = cloud.points[i];
+                const int x = floorToInt(p.x() / max_radius), y = floorToInt(p.y() / max_radius);
+                if (!columns_.mayHold(x, y)) continue;
+                if (near_cells_.count(Voxel(x, y, floorToInt(p.z() / max_radius))) == 0) continue;
+                out.points.push_back(p);
+                out.landmark.push_back(labels.isLandmark(l) ? 1 : 0);
             }
         });
-        for (std::size_t i = 0; i < cloud.size(); ++i) {
-            if (kind[i] == kFar) continue;
-            points_.push_back(cloud.points[i]);
-            landmark_.push_back(kind[i] == kLandmark ? 1 : 0);
+        points_.clear();
+        landmark_.clear();
+        for (const Gathered &g : blocks_) {
+            points_.insert(points_.end(), g.points.begin(), g.points.end());
+            landmark_.insert(landmark_.end(), g.landmark.begin(), g.landmark.end());
         }
+        tree_.reset();
+        has_grid_ = !with_multiplicity;
         if (with_multiplicity) {
             tree_ = std::make_unique<PointVectorTree>(
                 3, adaptor_, nanoflann::KDTreeSingleIndexAdaptorParams(10));
         } else {
-            grid_ = std::make_unique<CellIndex>(points_, max_radius);
+            grid_.rebuild(points_, max_radius);
         }
     }
 
     std::size_t size() const { return points_.size(); }
 
-    /// |P_r| and |P_ic|: distinct static (landmark) points within `radius` of any query point.
+    /// |P_r| and |P_ic| of every instance at once: for each instance, the distinct static
+    /// (landmark) points within `radius` of any of its points; `instance_of[k]` in [0, counts'
+    /// size) is the instance of queries[k]. Each static point is visited once, however many
+    /// instances lie near it (noisy labels crowd them together), and asks only the instance points
+    /// in the 27 cells around its own. Blocks of cells run in parallel with their own integer
+    /// counts, summed in block order: the same counts for any `threads`.
     void countUnique(const std::vector<Eigen::Vector3d> &queries,
+                     const std::vector<std::uint32_t> &instance_of,
                      double radius,
-                     std::size_t &num_static,
-                     std::size_t &num_landmark) const {
+                     int threads,
+                     std::vector<std::size_t> &num_static,
+                     std::vector<std::size_t> &num_landmark) const {
         check(radius);
-        if (!grid_) throw std::logic_error("dynamic_removal_search.hpp: built for multiplicity");
-        num_static = num_landmark = 0;
+        if (!has_grid_)
+            throw std::logic_error("dynamic_removal_search.hpp: built for multiplicity");
+        const std::size_t num_instances = num_static.size();
+        if (instance_of.size() != queries.size() || num_landmark.size() != num_instances ||
+            std::any_of(instance_of.begin(), instance_of.end(),
+                        [&](std::uint32_t c) { return c >= num_instances; })) {
+            throw std::invalid_argument(
+                "dynamic_removal_search.hpp: an instance per query, each in [0, the counts' size)");
+        }
+        std::fill(num_static.begin(), num_static.end(), 0);
+        std::fill(num_landmark.begin(), num_landmark.end(), 0);
+        const CellIndex instances(queries, radius);
         const double radius2 = radius * radius;
-        // Each static cell that can hold a point within `radius` of a query, once.
-        CellSet query_cells;
-        for (const auto &q : queries) query_cells.insert(toVoxel(q, grid_->cellSize()));
-        const CellIndex instance(queries, radius);
-        for (const Voxel &c : withNeighbours(query_cells)) {
-            grid_->forEachIn(c, [&](std::uint32_t i) {
-                const Eigen::Vector3d &p = points_[i];
-                const bool near = !instance.forEachNear(toVoxel(p, radius), [&](std::uint32_t k) {
-                    return squaredDistance(queries[k], p) >= radius2;  // false: stop, it is near
-                });
-                if (near) {
-                    ++num_static;
-                    num_landmark += landmark_[i];
+        constexpr std::size_t kCellsPerBlock = 256;
+        const std::size_t num_blocks = (grid_.numCells() + kCellsPerBlock - 1) / kCellsPerBlock;
+        // A block's tally per instance, padded by a cache line on either side: two threads'
+        // tallies sharing one made whole runs about twice as slow in RDI (false sharing).
+        struct Tally {
+            std::size_t num_static = 0, num_landmark = 0;
+            std::uint32_t last_point = kNone;  ///< the last static point counted (once per point)
+        };
+        constexpr std::size_t kPad = 64 / sizeof(Tally) + 1;
+        std::vector<std::vector<Tally>> tallies(num_blocks);
+        parallelFor(num_blocks, threads, [&](std::size_t b) {
+            tallies[b].assign(num_instances + 2 * kPad, Tally());
+            Tally *tally = tallies[b].data() + kPad;
+            CellCandidates near(instances);
+            const auto end_cell =
+                static_cast<std::uint32_t>(std::min(grid_.numCells(), (b + 1) * kCellsPerBlock));
+            for (auto cell = static_cast<std::uint32_t>(b * kCellsPerBlock); cell < end_cell;
+                 ++cell) {
+                for (const std::uint32_t *m = grid_.begin(cell); m != grid_.end(cell); ++m) {
+                    const Eigen::Vector3d &p = points_[*m];
+                    for (const std::uint32_t k : near.around(p)) {
+                        Tally &t = tally[instance_of[k]];
+                        if (t.last_point == *m || squaredDistance(queries[k], p) >= radius2) {
+                            continue;
+                        }
+                        t.last_point = *m;
+                        ++t.num_static;
+                        t.num_landmark += landmark_[*m];
+                    }
                 }
-                return true;
-            });
+            }
+        });
+        for (const auto &block : tallies) {
+            for (std::size_t c = 0; c < num_instances; ++c) {
+                num_static[c] += block[kPad + c].num_static;
+                num_landmark[c] += block[kPad + c].num_landmark;
+            }
         }
     }
 
@@ -146,6 +260,8 @@ class StaticNeighbourhood {
     }
 
   private:
+    static constexpr std::uint32_t kNone = ~std::uint32_t{0};
+
     // nanoflann result sets (radius search with a callback): distances are squared.
     struct AllHits {
         double radius2;
@@ -169,12 +285,27 @@ class StaticNeighbourhood {
         }
     }
 
-    double max_radius_;
+    double max_radius_ = 0.0;
     std::vector<Eigen::Vector3d> points_;
     std::vector<std::uint8_t> landmark_;
     PointVectorAdaptor adaptor_;
     std::unique_ptr<PointVectorTree> tree_;  ///< with_multiplicity only
-    std::unique_ptr<CellIndex> grid_;        ///< otherwise
+    CellIndex grid_;                         ///< otherwise
+    bool has_grid_ = false;
+    // build's scratch, kept for the next build.
+    struct Gathered {
+        std::vector<Eigen::Vector3d> points;
+        std::vector<std::uint8_t> landmark;
+    };
+    std::vector<Gathered> blocks_;
+    CellSet vehicle_cells_, near_cells_;
+    CellColumns columns_;
+};
+
+/// RDI's neighbourhoods, kept from frame to frame by the pipeline stage so that their storage is
+/// reused (detectDynamicInstances).
+struct DynamicRemovalBuffers {
+    StaticNeighbourhood near, wide;
 };
 
 /// The points of `instance` within `depth` [m] of each end of its horizontal principal axis (the
@@ -220,12 +351,15 @@ class PreviousScanNeighbourhood {
     /// The fraction of `queries` with a point within the radius (0 for no queries).
     double support(const std::vector<Eigen::Vector3d> &queries) const {
         if (queries.empty() || previous_.empty()) return 0.0;
+        CellCandidates near(grid_);
         std::size_t hits = 0;
         for (const auto &q : queries) {
-            const bool none = grid_.forEachNear(toVoxel(q, grid_.cellSize()), [&](std::uint32_t k) {
-                return squaredDistance(q, previous_[k]) >= radius2_;  // false: stop, found one
-            });
-            hits += none ? 0 : 1;
+            for (const std::uint32_t k : near.around(q)) {
+                if (squaredDistance(q, previous_[k]) < radius2_) {
+                    ++hits;
+                    break;
+                }
+            }
         }
         return static_cast<double>(hits) / static_cast<double>(queries.size());
     }

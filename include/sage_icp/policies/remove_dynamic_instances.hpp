@@ -8,6 +8,7 @@
 #include <limits>
 #include <vector>
 
+#include "sage_icp/detail/scratch.hpp"
 #include "sage_icp/dynamic_instance_removal.hpp"
 #include "sage_icp/dynamic_removal_result.hpp"
 #include "sage_icp/labelled_cloud.hpp"
@@ -36,7 +37,7 @@ class RemoveDynamicInstances {
             const bool motion_check = setting_.motion_check;
             const PreviousScan previous{previous_vehicles_, predicted_motion};
             result = detectDynamicInstances(cloud, labels, setting_, threads,
-                                            motion_check ? &previous : nullptr);
+                                            motion_check ? &previous : nullptr, &*buffers_);
             if (motion_check) vehiclePoints(cloud, labels, previous_vehicles_);
             if (result.removed_points > 0) removeFlagged(cloud, result.removed);
         }
@@ -47,6 +48,7 @@ class RemoveDynamicInstances {
   private:
     Setting setting_;
     std::vector<Eigen::Vector3d> previous_vehicles_;  ///< the last scan's (motion check only)
+    detail::Scratch<detail::DynamicRemovalBuffers> buffers_;
 };
 
 }  // namespace sage_icp
