@@ -7,9 +7,10 @@
 //  2. Euclidean-cluster C_d into instances (tolerance 0.5 m, at least 5 points; see
 //     detail/euclidean_clustering.hpp). Smaller clusters are removed by default, as in the
 //     reference code: a few vehicle points cannot be verified as parked.
-//  3. Build a nanoflann k-d tree over the static points near any vehicle point (points farther than
-//     the search radius from every vehicle point cannot be found by any query, so leaving them out
-//     changes nothing but the cost).
+//  3. Gather the static points near any vehicle point into a grid (a nanoflann k-d tree for
+//     kReferenceCount): points farther than the search radius from every vehicle point cannot be
+//     found by any query, so leaving them out changes nothing but the cost (see
+//     detail/dynamic_removal_search.hpp).
 //  4. Rule::kLandmarkRatio (the paper, eq. 1): P_r = the static points within d_r of ANY point of
 //     the instance (each counted once), P_ic = its landmark points, theta = |P_ic| / |P_r|.
 //     Rule::kReferenceCount (the reference code): for each instance point count the landmark points
