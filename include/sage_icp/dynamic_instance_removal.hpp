@@ -195,8 +195,8 @@ DynamicRemovalResult detectDynamicInstances(const LabelledCloud &cloud,
         inst.parked = inst.theta > setting.theta0;
     };
     // The paper's counts of `of`'s instances at radius r, all at once.
-    const auto countUnique = [&](const detail::StaticNeighbourhood &near, const InstancePoints &of,
-                                 double r) {
+    const auto countAt = [&](const detail::StaticNeighbourhood &near, const InstancePoints &of,
+                             double r) {
         std::vector<std::size_t> num_static(of.cluster.size()), num_landmark(of.cluster.size());
         near.countUnique(of.points, of.instance, r, num_threads, num_static, num_landmark);
         for (std::size_t j = 0; j < of.cluster.size(); ++j) {
@@ -217,7 +217,7 @@ DynamicRemovalResult detectDynamicInstances(const LabelledCloud &cloud,
             decided[c].search_radius = r;
         }
         if (ratio) {
-            countUnique(near, all, r);
+            countAt(near, all, r);
         } else {
             detail::parallelFor(all.cluster.size(), num_threads, [&](std::size_t j) {
                 DynamicInstance &inst = decided[all.cluster[j]];
@@ -240,7 +240,7 @@ DynamicRemovalResult detectDynamicInstances(const LabelledCloud &cloud,
                 r = std::min(2.0 * r, setting.max_search_radius);
                 const InstancePoints still = pointsOf(undecided);
                 if (still.points.empty()) break;
-                countUnique(wide, still, r);
+                countAt(wide, still, r);
             }
             for (const std::uint32_t c : wide_points.cluster) decide(decided[c]);
         }

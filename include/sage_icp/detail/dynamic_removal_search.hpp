@@ -206,17 +206,16 @@ class StaticNeighbourhood {
         const double radius2 = radius * radius;
         constexpr std::size_t kCellsPerBlock = 256;
         const std::size_t num_blocks = (grid_.numCells() + kCellsPerBlock - 1) / kCellsPerBlock;
-        // A block's tally per instance, padded by a cache line on either side: two threads'
-        // tallies sharing one made whole runs about twice as slow in RDI (false sharing).
+        // Each block's tally per instance (with the last static point it counted, so that a point
+        // counts once per instance), summed in block order below.
         struct Tally {
             std::size_t num_static = 0, num_landmark = 0;
-            std::uint32_t last_point = kNone;  ///< the last static point counted (once per point)
+            std::uint32_t last_point = kNone;
         };
-        constexpr std::size_t kPad = 64 / sizeof(Tally) + 1;
         std::vector<std::vector<Tally>> tallies(num_blocks);
         parallelFor(num_blocks, threads, [&](std::size_t b) {
-            tallies[b].assign(num_instances + 2 * kPad, Tally());
-            Tally *tally = tallies[b].data() + kPad;
+            std::vector<Tally> &tally = tallies[b];
+            tally.assign(num_instances, Tally());
             CellCandidates near(instances);
             const auto end_cell =
                 static_cast<std::uint32_t>(std::min(grid_.numCells(), (b + 1) * kCellsPerBlock));
@@ -238,8 +237,8 @@ class StaticNeighbourhood {
         });
         for (const auto &block : tallies) {
             for (std::size_t c = 0; c < num_instances; ++c) {
-                num_static[c] += block[kPad + c].num_static;
-                num_landmark[c] += block[kPad + c].num_landmark;
+                num_static[c] += block[c].num_static;
+                num_landmark[c] += block[c].num_landmark;
             }
         }
     }
