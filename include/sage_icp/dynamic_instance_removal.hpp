@@ -300,14 +300,26 @@ inline void removeFlagged(LabelledCloud &cloud, const std::vector<bool> &removed
             "dynamic_instance_removal.hpp: " + std::to_string(removed.size()) + " flags for " +
             std::to_string(cloud.size()) + " points");
     }
-    // The points before the first flagged one stay where they are.
-    std::size_t kept =
-        static_cast<std::size_t>(std::find(removed.begin(), removed.end(), true) - removed.begin());
-    for (std::size_t i = kept; i < cloud.size(); ++i) {
-        if (removed[i]) continue;
-        cloud.points[kept] = cloud.points[i];
-        cloud.labels[kept] = cloud.labels[i];
-        ++kept;
+    // Moves each run of kept points at once; the points before the first flagged one stay.
+    std::size_t kept = 0, i = 0;
+    const std::size_t n = cloud.size();
+    while (i < n) {
+        const auto first_removed = static_cast<std::size_t>(
+            std::find(removed.begin() + static_cast<std::ptrdiff_t>(i), removed.end(), true) -
+            removed.begin());
+        if (kept != i) {
+            std::copy(cloud.points.begin() + static_cast<std::ptrdiff_t>(i),
+                      cloud.points.begin() + static_cast<std::ptrdiff_t>(first_removed),
+                      cloud.points.begin() + static_cast<std::ptrdiff_t>(kept));
+            std::copy(cloud.labels.begin() + static_cast<std::ptrdiff_t>(i),
+                      cloud.labels.begin() + static_cast<std::ptrdiff_t>(first_removed),
+                      cloud.labels.begin() + static_cast<std::ptrdiff_t>(kept));
+        }
+        kept += first_removed - i;
+        i = static_cast<std::size_t>(
+            std::find(removed.begin() + static_cast<std::ptrdiff_t>(first_removed), removed.end(),
+                      false) -
+            removed.begin());
     }
     cloud.points.resize(kept);
     cloud.labels.resize(kept);

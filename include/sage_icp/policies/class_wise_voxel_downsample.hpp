@@ -69,22 +69,26 @@ class ClassWiseVoxelDownsample {
                                         std::to_string(num_groups) + " groups");
         }
         // Split by group as index lists, keeping input order inside each group (the first-point
-        // rule needs it). The lists and grids persist, so a frame allocates nothing once they
-        // have their sizes.
-        if (members_.size() != num_groups) {
-            members_.assign(num_groups, {});
-            scratch_.assign(num_groups, {});
-        }
-        for (auto &m : members_) m.clear();
+        // rule needs it): a counting sort, one list per group in one array. The arrays and grids
+        // persist, so a frame allocates nothing once they have their sizes.
+        if (scratch_.size() != num_groups) scratch_.assign(num_groups, {});
+        begin_.assign(num_groups + 1, 0);
         for (std::size_t i = 0; i < in.size(); ++i) {
-            members_[checkedGroup(labels, in.labels[i], num_groups)].push_back(
-                static_cast<std::uint32_t>(i));
+            ++begin_[checkedGroup(labels, in.labels[i], num_groups) + 1];
+        }
+        for (std::size_t g = 0; g < num_groups; ++g) begin_[g + 1] += begin_[g];
+        order_.resize(in.size());
+        fill_.assign(begin_.begin(), begin_.end() - 1);
+        for (std::size_t i = 0; i < in.size(); ++i) {
+            const auto g = static_cast<std::size_t>(labels.group(in.labels[i]));
+            order_[fill_[g]++] = static_cast<std::uint32_t>(i);
         }
         out.clear();
         for (std::size_t g = 0; g < num_groups; ++g) {
             const double size = setting_.voxel_sizes.empty() ? voxel_size : setting_.voxel_sizes[g];
-            if (members_[g].empty()) continue;
-            detail::firstPointPerVoxel(in, members_[g].data(), members_[g].size(), scale * size,
+            const std::size_t count = begin_[g + 1] - begin_[g];
+            if (count == 0) continue;
+            detail::firstPointPerVoxel(in, order_.data() + begin_[g], count, scale * size,
                                        scratch_[g], out, threads);
         }
     }
@@ -104,8 +108,9 @@ class ClassWiseVoxelDownsample {
     }
 
     Setting setting_;
-    std::vector<std::vector<std::uint32_t>> members_;  ///< per group: indices into the input
-    std::vector<detail::FirstPointScratch> scratch_;   ///< per group
+    std::vector<std::size_t> begin_, fill_;  ///< group g's indices: [begin_[g], begin_[g + 1])
+    std::vector<std::uint32_t> order_;       ///< indices into the input, grouped
+    std::vector<detail::FirstPointScratch> scratch_;  ///< per group
 };
 
 }  // namespace sage_icp
