@@ -301,7 +301,7 @@ TEST_CASE("Segmenter -> SageICP on real KITTI frames", "[onnx][kitti]") {
         if (f > 0) REQUIRE(r.status == sage_icp::FrameStatus::kOk);
     }
     // The model, trained on simulated scans only, still finds the road on a real one (a broken
-    // projection or channel order finds none). Measured on these frames: 0.129 of the points
+    // projection or channel order finds none). Measured on these frames: 0.131 of the points
     // road (the model of 2026-12-16, at 64 x 512 and weaker on simulated scans, 0.230); the
     // README says what the model gets wrong on real scans.
     CHECK(double(road) / double(total) > 0.10);

@@ -96,16 +96,31 @@ def block(cin, cout, stride=1, dil=1):
                          nn.BatchNorm2d(cout), nn.ReLU(inplace=True))
 
 
+class Upsample(nn.Module):
+    """x2 up: a 1 x 1 convolution at the coarse level, then bilinear interpolation, which OpenCV
+    4.6 runs faster than a 2 x 2 transposed convolution (bench/RESULTS.md, issue 19)."""
+
+    def __init__(self, cin, cout):
+        super().__init__()
+        self.conv = nn.Conv2d(cin, cout, 1)
+
+    def forward(self, x):
+        return F.interpolate(self.conv(x), scale_factor=2, mode="bilinear", align_corners=False)
+
+
 class RangeSegNet(nn.Module):
     """A small encoder-decoder in SalsaNext's shape, sized for a 64 x 2048 scan on a 2-core CPU
     (inference <= 25 ms, issue 19). The stem folds each 4 neighbouring columns into one pixel
     (a (1, 4) convolution with stride 4: nothing is thrown away, unlike projecting onto fewer
     columns, which hides thin poles behind their neighbours); two levels at 1/2 and 1/4 of that
-    with dilated convolutions give context; transposed convolutions with added skips come back,
-    and a 1 x 1 head at the full 2048 columns sees the raw channels again. Only ops that OpenCV
-    4.6's ONNX importer handles (Conv, BatchNormalization, Relu, ConvTranspose, Add, Concat)."""
+    with dilated convolutions give context; upsampling with added skips comes back, and a 1 x 1
+    head at the full 2048 columns sees the raw channels again beside `c_full` features per column
+    (a (1, 4) transposed convolution unfolds them). The full-resolution part is the costly one, so
+    c_full is half the stem's width (bench/RESULTS.md, issue 19).
+    Only ops that OpenCV 4.6's ONNX importer handles (Conv, BatchNormalization, Relu,
+    ConvTranspose, Resize, Add, Concat)."""
 
-    def __init__(self, n_classes, c=(16, 32, 64), fold=4):
+    def __init__(self, n_classes, c=(16, 32, 64), fold=4, c_full=8):
         super().__init__()
         self.stem = nn.Sequential(
             nn.Conv2d(5, c[0], (1, fold), (1, fold), bias=False), nn.BatchNorm2d(c[0]),
@@ -113,13 +128,14 @@ class RangeSegNet(nn.Module):
         self.enc1 = nn.Sequential(block(c[0], c[1], stride=2), block(c[1], c[1], dil=2))
         self.enc2 = nn.Sequential(block(c[1], c[2], stride=2), block(c[2], c[2], dil=2),
                                   block(c[2], c[2], dil=4))
-        self.up2 = nn.ConvTranspose2d(c[2], c[1], 2, 2)
+        self.up2 = Upsample(c[2], c[1])
         self.dec1 = block(c[1], c[1])
-        self.up1 = nn.ConvTranspose2d(c[1], c[0], 2, 2)
+        self.up1 = Upsample(c[1], c[0])
         self.dec0 = block(c[0], c[0])
-        self.up_full = nn.ConvTranspose2d(c[0], c[0], (1, fold), (1, fold))
-        self.head = nn.Sequential(nn.Conv2d(c[0] + 5, c[0], 1, bias=False), nn.BatchNorm2d(c[0]),
-                                  nn.ReLU(inplace=True), nn.Conv2d(c[0], n_classes, 1))
+        self.up_full = nn.ConvTranspose2d(c[0], c_full, (1, fold), (1, fold))
+        self.head = nn.Sequential(nn.Conv2d(c_full + 5, c[0], 1, bias=False),
+                                  nn.BatchNorm2d(c[0]), nn.ReLU(inplace=True),
+                                  nn.Conv2d(c[0], n_classes, 1))
 
     def forward(self, x):
         s0 = self.stem(x)
