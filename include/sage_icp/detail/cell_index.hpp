@@ -44,12 +44,19 @@ class CellIndex {
         cell_of_key_.clear();
         keys_.clear();
         cell_of_point_.resize(points.size());
+        // Neighbouring points of a scan mostly share a cell: the last cell found is asked first.
+        Voxel last_key(0, 0, 0);
+        std::uint32_t last_cell = kNoCell;
         for (std::size_t i = 0; i < points.size(); ++i) {
             const Voxel key = toVoxel(points[i], cell_size_);
-            const auto [it, inserted] =
-                cell_of_key_.insert({key, static_cast<std::uint32_t>(keys_.size())});
-            if (inserted) keys_.push_back(key);
-            cell_of_point_[i] = it->second;
+            if (last_cell == kNoCell || key != last_key) {
+                const auto [it, inserted] =
+                    cell_of_key_.insert({key, static_cast<std::uint32_t>(keys_.size())});
+                if (inserted) keys_.push_back(key);
+                last_key = key;
+                last_cell = it->second;
+            }
+            cell_of_point_[i] = last_cell;
         }
         start_.assign(keys_.size() + 1, 0);
         for (const std::uint32_t c : cell_of_point_) ++start_[c + 1];
