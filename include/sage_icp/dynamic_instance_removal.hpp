@@ -300,29 +300,22 @@ inline void removeFlagged(LabelledCloud &cloud, const std::vector<bool> &removed
             "dynamic_instance_removal.hpp: " + std::to_string(removed.size()) + " flags for " +
             std::to_string(cloud.size()) + " points");
     }
-    // Moves each run of kept points at once; the points before the first flagged one stay.
-    std::size_t kept = 0, i = 0;
-    const std::size_t n = cloud.size();
-    while (i < n) {
-        const auto first_removed = static_cast<std::size_t>(
-            std::find(removed.begin() + static_cast<std::ptrdiff_t>(i), removed.end(), true) -
-            removed.begin());
-        if (kept != i) {
-            std::copy(cloud.points.begin() + static_cast<std::ptrdiff_t>(i),
-                      cloud.points.begin() + static_cast<std::ptrdiff_t>(first_removed),
-                      cloud.points.begin() + static_cast<std::ptrdiff_t>(kept));
-            std::copy(cloud.labels.begin() + static_cast<std::ptrdiff_t>(i),
-                      cloud.labels.begin() + static_cast<std::ptrdiff_t>(first_removed),
-                      cloud.labels.begin() + static_cast<std::ptrdiff_t>(kept));
+    // Moves each run of kept points with one copy; the points before the first flagged one stay.
+    auto &points = cloud.points;
+    auto &labels = cloud.labels;
+    std::ptrdiff_t kept = 0;
+    for (auto run = removed.begin(); run != removed.end();) {
+        const auto run_end = std::find(run, removed.end(), true);
+        const std::ptrdiff_t first = run - removed.begin(), last = run_end - removed.begin();
+        if (first != kept) {
+            std::copy(points.begin() + first, points.begin() + last, points.begin() + kept);
+            std::copy(labels.begin() + first, labels.begin() + last, labels.begin() + kept);
         }
-        kept += first_removed - i;
-        i = static_cast<std::size_t>(
-            std::find(removed.begin() + static_cast<std::ptrdiff_t>(first_removed), removed.end(),
-                      false) -
-            removed.begin());
+        kept += last - first;
+        run = std::find(run_end, removed.end(), false);
     }
-    cloud.points.resize(kept);
-    cloud.labels.resize(kept);
+    points.resize(static_cast<std::size_t>(kept));
+    labels.resize(static_cast<std::size_t>(kept));
 }
 
 /// The points of `cloud` not flagged in `removed`, in order.

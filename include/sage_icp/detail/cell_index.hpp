@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "sage_icp/detail/group_by_key.hpp"
 #include "sage_icp/voxel.hpp"
 
 namespace sage_icp::detail {
@@ -58,14 +59,7 @@ class CellIndex {
             }
             cell_of_point_[i] = last_cell;
         }
-        start_.assign(keys_.size() + 1, 0);
-        for (const std::uint32_t c : cell_of_point_) ++start_[c + 1];
-        for (std::size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
-        fill_.assign(start_.begin(), start_.end() - 1);
-        members_.resize(points.size());
-        for (std::size_t i = 0; i < points.size(); ++i) {
-            members_[fill_[cell_of_point_[i]]++] = static_cast<std::uint32_t>(i);
-        }
+        groupByKey(cell_of_point_, keys_.size(), start_, fill_, members_);
     }
 
     double cellSize() const { return cell_size_; }

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "sage_icp/detail/first_point_per_voxel.hpp"
+#include "sage_icp/detail/group_by_key.hpp"
 #include "sage_icp/detail/setting_check.hpp"
 #include "sage_icp/labelled_cloud.hpp"
 #include "sage_icp/policies/downsampled.hpp"
@@ -69,20 +70,15 @@ class ClassWiseVoxelDownsample {
                                         std::to_string(num_groups) + " groups");
         }
         // Split by group as index lists, keeping input order inside each group (the first-point
-        // rule needs it): a counting sort, one list per group in one array. The arrays and grids
-        // persist, so a frame allocates nothing once they have their sizes.
+        // rule needs it): one counting sort into one array. The arrays and grids persist, so a
+        // frame allocates nothing once they have their sizes.
         if (scratch_.size() != num_groups) scratch_.assign(num_groups, {});
-        begin_.assign(num_groups + 1, 0);
+        group_of_.resize(in.size());
         for (std::size_t i = 0; i < in.size(); ++i) {
-            ++begin_[checkedGroup(labels, in.labels[i], num_groups) + 1];
+            group_of_[i] =
+                static_cast<std::uint32_t>(checkedGroup(labels, in.labels[i], num_groups));
         }
-        for (std::size_t g = 0; g < num_groups; ++g) begin_[g + 1] += begin_[g];
-        order_.resize(in.size());
-        fill_.assign(begin_.begin(), begin_.end() - 1);
-        for (std::size_t i = 0; i < in.size(); ++i) {
-            const auto g = static_cast<std::size_t>(labels.group(in.labels[i]));
-            order_[fill_[g]++] = static_cast<std::uint32_t>(i);
-        }
+        detail::groupByKey(group_of_, num_groups, begin_, fill_, order_);
         out.clear();
         for (std::size_t g = 0; g < num_groups; ++g) {
             const double size = setting_.voxel_sizes.empty() ? voxel_size : setting_.voxel_sizes[g];
@@ -108,8 +104,9 @@ class ClassWiseVoxelDownsample {
     }
 
     Setting setting_;
-    std::vector<std::size_t> begin_, fill_;  ///< group g's indices: [begin_[g], begin_[g + 1])
-    std::vector<std::uint32_t> order_;       ///< indices into the input, grouped
+    std::vector<std::uint32_t> group_of_;      ///< per input point
+    std::vector<std::uint32_t> begin_, fill_;  ///< group g's indices: [begin_[g], begin_[g + 1])
+    std::vector<std::uint32_t> order_;         ///< indices into the input, grouped by group_of_
     std::vector<detail::FirstPointScratch> scratch_;  ///< per group
 };
 
