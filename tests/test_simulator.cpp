@@ -279,6 +279,40 @@ TEST_CASE("KITTI trajectories load as LiDAR poses and give consistent worlds", "
     CHECK_THROWS_WITH(sim::loadKittiTrajectory(poses, 4540, 5), Catch::Contains("exceed"));
 }
 
+TEST_CASE("along a KITTI drive that rolls, the road banks with the car", "[simulator]") {
+    // KITTI 00 frames 2010-2020 roll by 4-5 degrees against frame 0. Across the road, the ground
+    // under a car contains the car's left axis; without the bank it stays level and the sensor
+    // sees the road tilted by the roll.
+    SAGE_ICP_REQUIRE_DATA("kitti/poses/00.txt");
+    const std::string poses = (sage_icp::test::dataDir() / "kitti/poses/00.txt").string();
+    const sim::Trajectory traj = sim::loadKittiTrajectory(poses, 2010, 11);
+    REQUIRE(traj.path_bank.size() == traj.path.size());
+    sim::WorldConfig config = sim::WorldConfig::ideal(sim::Preset::kUrban, 3);
+    const sim::World level(config, traj);
+    config.surfaces.bank_with_roll = true;
+    const sim::World banked(config, traj);
+    const auto crossSlope = [](const sim::World &world, const Eigen::Isometry3d &pose) {
+        const Eigen::Vector3d left = pose.linear().col(1);
+        const Eigen::Vector2d h = left.head<2>().normalized();
+        const Eigen::Vector2d c = pose.translation().head<2>();
+        // From the ego to 3 m left of it, over the carriageway (the kerb is on the right).
+        sim::GroundQuery a, b;
+        REQUIRE(world.ground(c.x() + 3.0 * h.x(), c.y() + 3.0 * h.y(), a));
+        REQUIRE(world.ground(c.x(), c.y(), b));
+        return (a.z - b.z) / 3.0;
+    };
+    for (const std::size_t i : {0u, 5u, 10u}) {
+        const Eigen::Isometry3d &pose = traj.poses[i];
+        const Eigen::Vector3d left = pose.linear().col(1);
+        const double car_slope = left.z() / left.head<2>().norm();  // the car's left axis
+        INFO("frame " << 2010 + i << ", the car's cross slope " << car_slope);
+        REQUIRE(std::abs(car_slope) > 0.05);
+        // The bank is the roll smoothed over 12 m of path, as the road's height is.
+        CHECK(crossSlope(banked, pose) == Approx(car_slope).margin(0.015));
+        CHECK(std::abs(crossSlope(level, pose)) < 0.005);
+    }
+}
+
 TEST_CASE("a sub-range of a KITTI drive shows exactly the frames of a longer run", "[simulator]") {
     // With every error source on (the default) and distorted sweeps. KITTI 00 turns right about
     // 90 m after its start, so the first frames see road that a short run's path (150 m beyond its

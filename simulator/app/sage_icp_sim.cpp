@@ -173,6 +173,7 @@ int main(int argc, char **argv) {
         if (on("road-shape")) {
             wc.surfaces.crown_slope = all_surfaces.crown_slope;
             wc.surfaces.undulation = all_surfaces.undulation;
+            wc.surfaces.bank_with_roll = all_surfaces.bank_with_roll;
         }
         if (on("vegetation-motion")) wc.surfaces.vegetation_sway = all_surfaces.vegetation_sway;
         const sim::World world(wc, traj);

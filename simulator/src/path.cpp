@@ -23,19 +23,23 @@ std::int64_t Path::cellKey(const Eigen::Vector2d &p) {
     return detail::gridKey(ix, iy);
 }
 
-Path::Path(const std::vector<Eigen::Vector3d> &points, const std::vector<double> &stations) {
-    if (points.size() != stations.size()) {
+Path::Path(const std::vector<Eigen::Vector3d> &points,
+           const std::vector<double> &stations,
+           const std::vector<double> &banks) {
+    if (points.size() != stations.size() || (!banks.empty() && banks.size() != points.size())) {
         throw std::invalid_argument("sim::Path: " + std::to_string(points.size()) + " points but " +
-                                    std::to_string(stations.size()) + " stations");
+                                    std::to_string(stations.size()) + " stations and " +
+                                    std::to_string(banks.size()) + " banks");
     }
     // Stations as given (not re-accumulated here: a sub-range must sample the same points as the
     // whole); standstill repeats are skipped.
     std::vector<Eigen::Vector3d> pts;
-    std::vector<double> cum;
+    std::vector<double> cum, bank;
     for (std::size_t i = 0; i < points.size(); ++i) {
         if (!cum.empty() && !(stations[i] > cum.back() + 1e-6)) continue;
         pts.push_back(points[i]);
         cum.push_back(stations[i]);
+        bank.push_back(banks.empty() ? 0.0 : banks[i]);
     }
     if (pts.size() < 2 || cum.back() - cum.front() < 2.0) {
         throw std::invalid_argument("sim::Path: the trajectory covers less than 2 m");
@@ -43,6 +47,7 @@ Path::Path(const std::vector<Eigen::Vector3d> &points, const std::vector<double>
     s0_ = std::ceil(cum.front());
     const int n = static_cast<int>(std::floor(cum.back()) - s0_) + 1;
     std::vector<Eigen::Vector3d> raw(static_cast<std::size_t>(n));
+    std::vector<double> raw_bank(static_cast<std::size_t>(n));
     std::size_t j = 0;
     for (int k = 0; k < n; ++k) {
         const double s = s0_ + k;
@@ -50,6 +55,7 @@ Path::Path(const std::vector<Eigen::Vector3d> &points, const std::vector<double>
         const double span = cum[j + 1] - cum[j];
         const double a = std::clamp((s - cum[j]) / span, 0.0, 1.0);
         raw[static_cast<std::size_t>(k)] = (1.0 - a) * pts[j] + a * pts[j + 1];
+        raw_bank[static_cast<std::size_t>(k)] = (1.0 - a) * bank[j] + a * bank[j + 1];
     }
     frames_.resize(static_cast<std::size_t>(n));
     for (int k = 0; k < n; ++k) {
@@ -61,9 +67,13 @@ Path::Path(const std::vector<Eigen::Vector3d> &points, const std::vector<double>
         if (t.norm() < 1e-6) t = Eigen::Vector2d::UnitX();
         f.tangent = t.normalized();
         f.normal = {-f.tangent.y(), f.tangent.x()};
-        double z = 0.0;
-        for (int i = -kHeightHalfWindow; i <= kHeightHalfWindow; ++i) z += raw[idx(k + i)].z();
+        double z = 0.0, b = 0.0;
+        for (int i = -kHeightHalfWindow; i <= kHeightHalfWindow; ++i) {
+            z += raw[idx(k + i)].z();
+            b += raw_bank[idx(k + i)];
+        }
         f.z = z / (2 * kHeightHalfWindow + 1);
+        f.bank = b / (2 * kHeightHalfWindow + 1);
         grid_[cellKey(f.position)].push_back(k);
     }
 }
@@ -80,6 +90,7 @@ Path::Frame Path::at(double s) const {
     f.tangent = t.norm() > 1e-9 ? t.normalized() : f0.tangent;
     f.normal = {-f.tangent.y(), f.tangent.x()};
     f.z = (1.0 - a) * f0.z + a * f1.z;
+    f.bank = (1.0 - a) * f0.bank + a * f1.bank;
     return f;
 }
 

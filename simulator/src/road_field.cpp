@@ -16,11 +16,11 @@ namespace {
 
 struct Segment {
     Eigen::Vector2d a, ab;
-    double l2, s0, s1, z0, z1;
+    double l2, s0, s1, z0, z1, bank0, bank1;
 };
 
 struct Nearest {
-    double dist, u, s, z;
+    double dist, u, s, z, bank;
 };
 
 Nearest nearestOn(const Segment &g, const Eigen::Vector2d &p) {
@@ -30,7 +30,7 @@ Nearest nearestOn(const Segment &g, const Eigen::Vector2d &p) {
     const double dist = d.norm();
     const double cross = g.ab.x() * ap.y() - g.ab.y() * ap.x();
     return {dist, cross >= 0.0 ? dist : -dist, g.s0 + lambda * (g.s1 - g.s0),
-            g.z0 + lambda * (g.z1 - g.z0)};
+            g.z0 + lambda * (g.z1 - g.z0), g.bank0 + lambda * (g.bank1 - g.bank0)};
 }
 
 // Between two road pieces at different heights (a loop over a hill) the nearest piece's height
@@ -48,7 +48,7 @@ double blendedHeight(const Nearest &n,
                      const std::vector<const Segment *> &candidates,
                      const Eigen::Vector2d &p) {
     if (n.dist <= kFlat) return n.z;
-    Nearest other{std::numeric_limits<double>::infinity(), 0, 0, 0};
+    Nearest other{std::numeric_limits<double>::infinity(), 0, 0, 0, 0};
     for (const Segment *g : candidates) {
         if (std::abs(0.5 * (g->s0 + g->s1) - n.s) < 40.0) continue;
         const Nearest m = nearestOn(*g, p);
@@ -94,6 +94,12 @@ RoadField::RoadField(const Path &path,
         }
         return z;
     };
+    // The bank (Path::Frame::bank) tilts the ground about the ego path, where the car stands,
+    // over the street (kFlat either side) and holds the height beyond, so that a roll of a few
+    // degrees does not lift the far terrain by metres.
+    const auto bank = [&](double u, double slope) {
+        return slope * std::clamp(u + section.egoOffset(), -kFlat, kFlat);
+    };
     // Centre line = ego path shifted left by the ego lane's offset.
     const auto &samples = path.samples();
     std::vector<Segment> segments;
@@ -109,7 +115,8 @@ RoadField::RoadField(const Path &path,
         const Eigen::Vector2d ab = centre[k + 1] - centre[k];
         const double s0 = path.sMin() + static_cast<double>(k);
         segments.push_back({centre[k], ab, ab.squaredNorm(), s0, s0 + 1.0,
-                            samples[k].z - lidar_height, samples[k + 1].z - lidar_height});
+                            samples[k].z - lidar_height, samples[k + 1].z - lidar_height,
+                            samples[k].bank, samples[k + 1].bank});
     }
     const double tile_size = kTile * kCell;
     // Tiles on a world-aligned grid: the same place gets the same nodes (and so the same ground)
@@ -184,14 +191,15 @@ RoadField::RoadField(const Path &path,
                 for (int i = bx; i < bx + kBlock; ++i) {
                     for (int j = by; j < by + kBlock; ++j) {
                         const Eigen::Vector2d p = tile_origin + kCell * Eigen::Vector2d(i, j);
-                        Nearest n{std::numeric_limits<double>::infinity(), 0, 0, 0};
+                        Nearest n{std::numeric_limits<double>::infinity(), 0, 0, 0, 0};
                         for (const Segment *g : candidates) {
                             const Nearest m = nearestOn(*g, p);
                             if (m.dist < n.dist) n = m;
                         }
-                        const double z = blendedHeight(n, reach, p) +
-                                         section.terrainOffset(std::abs(n.u), n.s, p.x(), p.y()) +
-                                         road_shape(n.u, n.s);
+                        double z = blendedHeight(n, reach, p) +
+                                   section.terrainOffset(std::abs(n.u), n.s, p.x(), p.y()) +
+                                   road_shape(n.u, n.s);
+                        if (n.bank != 0.0) z += bank(n.u, n.bank);
                         nodes_[(t * kNodes + static_cast<std::size_t>(j)) * kNodes +
                                static_cast<std::size_t>(i)] = {static_cast<float>(n.u),
                                                                static_cast<float>(n.s),

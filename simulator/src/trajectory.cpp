@@ -69,9 +69,10 @@ std::vector<Eigen::Isometry3d> readKittiPoses(const std::string &file) {
 }
 
 /// Extends the path straight by `front` metres before its first and `back` metres after its
-/// last point, one point per metre, with their stations.
+/// last point, one point per metre, with their stations and the end points' banks.
 void extrapolate(std::vector<Eigen::Vector3d> &path,
                  std::vector<double> &stations,
+                 std::vector<double> &banks,
                  double front,
                  double back) {
     const auto direction = [&](bool at_front) {
@@ -96,6 +97,7 @@ void extrapolate(std::vector<Eigen::Vector3d> &path,
         }
         path.insert(path.begin(), pre.begin(), pre.end());
         stations.insert(stations.begin(), pre_s.begin(), pre_s.end());
+        banks.insert(banks.begin(), pre.size(), banks.front());
     }
     if (back > 0.0) {
         const Eigen::Vector3d d = direction(false), p1 = path.back();
@@ -103,6 +105,7 @@ void extrapolate(std::vector<Eigen::Vector3d> &path,
         for (double x = 1.0; x <= std::ceil(back); x += 1.0) {
             path.push_back(p1 + x * d);
             stations.push_back(s1 + x);
+            banks.push_back(banks.back());
         }
     }
 }
@@ -152,7 +155,16 @@ Trajectory loadKittiTrajectory(const std::string &poses_file,
     // the drive passes a place again later. World only builds what lies near the frames.
     traj.path = positions;
     traj.path_s = cum;
-    extrapolate(traj.path, traj.path_s, margin_m, margin_m);
+    traj.path_bank.resize(lidar.size());
+    for (std::size_t i = 0; i < lidar.size(); ++i) {
+        // The ground plane through the car, perpendicular to its up axis, along its horizontal
+        // left direction.
+        const Eigen::Vector3d up = lidar[i].linear().col(2);
+        const Eigen::Vector3d left = lidar[i].linear().col(1);
+        const Eigen::Vector2d h = left.head<2>().normalized();
+        traj.path_bank[i] = -up.head<2>().dot(h) / up.z();
+    }
+    extrapolate(traj.path, traj.path_s, traj.path_bank, margin_m, margin_m);
     return traj;
 }
 

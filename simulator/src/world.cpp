@@ -20,14 +20,19 @@ std::vector<Eigen::Vector2d> framePositions(const Trajectory &trajectory) {
 }  // namespace
 
 World::World(const WorldConfig &config, const Trajectory &trajectory)
-    : World(config, trajectory.path, trajectory.path_s, framePositions(trajectory)) {}
+    : World(config,
+            trajectory.path,
+            trajectory.path_s,
+            framePositions(trajectory),
+            config.surfaces.bank_with_roll ? trajectory.path_bank : std::vector<double>()) {}
 
 World::World(const WorldConfig &config,
              const std::vector<Eigen::Vector3d> &path,
              const std::vector<double> &path_s,
-             const std::vector<Eigen::Vector2d> &frames)
+             const std::vector<Eigen::Vector2d> &frames,
+             const std::vector<double> &path_bank)
     : config_(config),
-      path_(path, path_s),
+      path_(path, path_s, path_bank),
       section_(config.preset, config.seed),
       traffic_(config.preset, section_, config.seed, config.traffic_density) {
     section_.precompute(path_.sMin() - 1.0, path_.sMax() + 1.0);

@@ -17,11 +17,15 @@ class Path {
         Eigen::Vector2d tangent;   ///< unit driving direction
         Eigen::Vector2d normal;    ///< unit left normal
         double z = 0.0;            ///< smoothed ego (LiDAR) height
+        double bank = 0.0;         ///< smoothed cross slope of the ground (up per metre left)
     };
 
-    /// `points` in driving order with their stations (increasing; repeats are skipped).
+    /// `points` in driving order with their stations (increasing; repeats are skipped) and,
+    /// optionally, the ground's cross slope at each (Trajectory::path_bank; empty: level).
     /// Throws std::invalid_argument for fewer than 2 m of path or mismatched sizes.
-    Path(const std::vector<Eigen::Vector3d> &points, const std::vector<double> &stations);
+    Path(const std::vector<Eigen::Vector3d> &points,
+         const std::vector<double> &stations,
+         const std::vector<double> &banks = {});
 
     double sMin() const { return s0_; }
     double sMax() const { return s0_ + static_cast<double>(frames_.size() - 1); }

@@ -17,6 +17,10 @@ struct SurfaceErrors {
     double crown_slope = 0.02;
     /// RMS height [m] of longitudinal unevenness (three waves of 8-40 m along the road).
     double undulation = 0.03;
+    /// Along a KITTI trajectory, the road banks with the car: across the road, the ground under
+    /// the car is perpendicular to its up axis (Trajectory::path_bank), as it is under a real car,
+    /// instead of level while the car rolls by up to 5 degrees.
+    bool bank_with_roll = true;
     /// Amplitude [m] of vegetation swaying in the wind (each plant along its own direction, with
     /// a period of 1.5-4 s): consecutive sweeps see it displaced.
     double vegetation_sway = 0.03;
@@ -25,10 +29,11 @@ struct SurfaceErrors {
         SurfaceErrors e;
         e.paved_roughness = e.terrain_roughness = 0.0;
         e.crown_slope = e.undulation = e.vegetation_sway = 0.0;
+        e.bank_with_roll = false;
         return e;
     }
     bool roughness() const { return paved_roughness > 0.0 || terrain_roughness > 0.0; }
-    bool roadShape() const { return crown_slope != 0.0 || undulation > 0.0; }
+    bool roadShape() const { return crown_slope != 0.0 || undulation > 0.0 || bank_with_roll; }
 };
 
 }  // namespace sage_icp::sim

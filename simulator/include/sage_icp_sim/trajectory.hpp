@@ -28,6 +28,10 @@ struct Trajectory {
     /// source's frame 0 (negative for an extrapolated start), increasing. World content is keyed
     /// on it, so any sub-range of a sequence lays out the same world where it overlaps.
     std::vector<double> path_s;
+    /// Cross slope of the ground under each path point (metres up per metre to the car's left),
+    /// from the pose's roll: the ground under a car is perpendicular to its up axis. Empty: level
+    /// (generated drives, whose poses do not roll).
+    std::vector<double> path_bank;
 };
 
 /// KITTI's LiDAR -> camera-0 extrinsic (the `Tr` of odometry sequence 00): poses files are in the

@@ -57,7 +57,8 @@ class World {
     World(const WorldConfig &config,
           const std::vector<Eigen::Vector3d> &path,
           const std::vector<double> &path_s,
-          const std::vector<Eigen::Vector2d> &frames = {});
+          const std::vector<Eigen::Vector2d> &frames = {},
+          const std::vector<double> &path_bank = {});
 
     const WorldConfig &config() const { return config_; }
     const Path &path() const { return path_; }
