@@ -13,7 +13,9 @@ Side by side: each repetition runs KISS-ICP 1.2.3's `kiss_kitti`, then `sage_icp
 kiss`, then `--config sage` on one sequence (interleaved, so a change in the machine's speed
 touches all three alike): the 11 real KITTI 00 frames (no labels), and one simulated urban
 sequence at 64 x 2048 (seed 21, frames 2000-2099 of KITTI 00's trajectory; generated once into
---cache) with ground-truth labels and with 20 % uniformly wrong labels. Both sides do the same
+--cache) with ground-truth labels, with 20 % uniformly wrong labels and, when the ONNX example is
+built, with the labels of its model (examples/onnx_segmenter, written once into the sequence's
+labels_model/; segmentation is not in the times). Both sides do the same
 work: no deskewing (kiss_kitti reads no point times; sage_icp_kitti gets --no-deskew), KITTI's
 vertical correction on, max range 100 m. Ratios are of medians over repetitions of each run's
 median registration time per frame.
@@ -55,6 +57,7 @@ def kitti_runs(build, config, threads, reps):
     return medians, {k: statistics.median(v) for k, v in stages.items()}
 
 
+MODEL_LABELS = "labels_model"  # the ONNX example's labels of the side-by-side sequence
 SIDE_SEQUENCE = dict(preset="urban", trajectory="00", first=2000, frames=100, seed=21)
 SIDE_TARGETS = {  # issue 15: ours / KISS-ICP 1.2.3, and sage / kiss (the price of semantics)
     ("kitti", "kiss"): 0.25, ("kitti", "sage"): 0.30, ("gt", "sage"): 0.15,
@@ -72,6 +75,12 @@ def simulated_sequence(build, cache):
                         "--first", str(q["first"]), "--frames", str(q["frames"]),
                         "--seed", str(q["seed"]), "--columns", "2048", "--noise", "uniform:0.2",
                         "--out", str(out)], check=True, stdout=subprocess.DEVNULL)
+    segmenter = build / "examples" / "onnx_segmenter" / "sage_icp_onnx_segment"
+    if segmenter.exists() and not (out / MODEL_LABELS).is_dir():
+        print(f"labelling {out} with the ONNX example's model", flush=True)
+        subprocess.run([str(segmenter), str(ROOT / "examples" / "onnx_segmenter" / "model"),
+                        str(out), "--out", str(out / MODEL_LABELS)], check=True,
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     return out
 
 
@@ -119,6 +128,8 @@ def side_by_side_lines(build, kiss_build, cache, reps):
     cases = [("KITTI 00, 11 real frames", DATA / "kitti" / "sequences" / "00", "none", "kitti"),
              ("simulated urban", sim, "gt", "gt"),
              ("simulated urban", sim, "labels_uniform_20", "labels_uniform_20")]
+    if (sim / MODEL_LABELS).is_dir():
+        cases.append(("simulated urban", sim, MODEL_LABELS, MODEL_LABELS))
 
     def fmt(v, target):
         return f"{v:.2f}" + ("" if target is None else
