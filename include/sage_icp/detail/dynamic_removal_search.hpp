@@ -106,6 +106,57 @@ inline double squaredDistance(const Eigen::Vector3d &a, const Eigen::Vector3d &b
     return result;
 }
 
+/// The instance points in the 27 cells around a query's cell (CellCandidates' neighbourhood),
+/// copied contiguously and cut into runs of one instance each: a query then tests an instance's
+/// points only until the first one within the radius. Gathered again only when the query's cell
+/// changes.
+class InstanceRuns {
+  public:
+    struct Run {
+        std::uint32_t begin, end, instance;
+    };
+
+    InstanceRuns(const CellIndex &grid,
+                 const std::vector<Eigen::Vector3d> &points,
+                 const std::vector<std::uint32_t> &instance_of)
+        : grid_(grid), points_(points), instance_of_(instance_of) {}
+
+    void gather(const Eigen::Vector3d &q) {
+        const Voxel cell = toVoxel(q, grid_.cellSize());
+        if (gathered_ && cell == cell_) return;
+        points_near_.clear();
+        runs_.clear();
+        grid_.forEachNear(cell, [&](std::uint32_t k) {
+            const auto at = static_cast<std::uint32_t>(points_near_.size());
+            if (runs_.empty() || runs_.back().instance != instance_of_[k]) {
+                runs_.push_back({at, at, instance_of_[k]});
+            }
+            points_near_.push_back(points_[k]);
+            runs_.back().end = at + 1;
+            return true;
+        });
+        cell_ = cell;
+        gathered_ = true;
+    }
+    const std::vector<Run> &runs() const { return runs_; }
+    /// Whether a point of `run` is within squared distance `radius2` of p (squaredDistance).
+    bool anyWithin(const Run &run, const Eigen::Vector3d &p, double radius2) const {
+        for (std::uint32_t j = run.begin; j != run.end; ++j) {
+            if (squaredDistance(points_near_[j], p) < radius2) return true;
+        }
+        return false;
+    }
+
+  private:
+    const CellIndex &grid_;
+    const std::vector<Eigen::Vector3d> &points_;
+    const std::vector<std::uint32_t> &instance_of_;
+    std::vector<Eigen::Vector3d> points_near_;
+    std::vector<Run> runs_;
+    Voxel cell_ = Voxel::Zero();
+    bool gathered_ = false;
+};
+
 class StaticNeighbourhood {
   public:
     StaticNeighbourhood() : adaptor_{points_} {}
@@ -216,18 +267,18 @@ class StaticNeighbourhood {
         parallelFor(num_blocks, threads, [&](std::size_t b) {
             std::vector<Tally> &tally = tallies[b];
             tally.assign(num_instances, Tally());
-            CellCandidates near(instances);
+            InstanceRuns near(instances, queries, instance_of);
             const auto end_cell =
                 static_cast<std::uint32_t>(std::min(grid_.numCells(), (b + 1) * kCellsPerBlock));
             for (auto cell = static_cast<std::uint32_t>(b * kCellsPerBlock); cell < end_cell;
                  ++cell) {
                 for (const std::uint32_t *m = grid_.begin(cell); m != grid_.end(cell); ++m) {
                     const Eigen::Vector3d &p = points_[*m];
-                    for (const std::uint32_t k : near.around(p)) {
-                        Tally &t = tally[instance_of[k]];
-                        if (t.last_point == *m || squaredDistance(queries[k], p) >= radius2) {
-                            continue;
-                        }
+                    near.gather(p);
+                    // An instance counts p once: its remaining points are skipped after a hit.
+                    for (const InstanceRuns::Run &run : near.runs()) {
+                        Tally &t = tally[run.instance];
+                        if (t.last_point == *m || !near.anyWithin(run, p, radius2)) continue;
                         t.last_point = *m;
                         ++t.num_static;
                         t.num_landmark += landmark_[*m];
