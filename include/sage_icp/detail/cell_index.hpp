@@ -111,22 +111,28 @@ class CellIndex {
 
 /// The members of the 27 cells around a point's cell: every point of the grid that can be within
 /// one cell edge of it. Gathered once per run of queries in one cell (a scan's neighbouring points
-/// share cells) rather than once per query.
+/// share cells) rather than once per query; what a caller derives from them (InstanceRuns) is
+/// derived again only when gather() says they changed.
 class CellCandidates {
   public:
     explicit CellCandidates(const CellIndex &grid) : grid_(grid) {}
 
-    const std::vector<std::uint32_t> &around(const Eigen::Vector3d &q) {
+    /// Gathers the members around q's cell unless they are already those; true when they changed.
+    bool gather(const Eigen::Vector3d &q) {
         const Voxel cell = toVoxel(q, grid_.cellSize());
-        if (!gathered_ || cell != cell_) {
-            members_.clear();
-            grid_.forEachNear(cell, [&](std::uint32_t k) {
-                members_.push_back(k);
-                return true;
-            });
-            cell_ = cell;
-            gathered_ = true;
-        }
+        if (gathered_ && cell == cell_) return false;
+        members_.clear();
+        grid_.forEachNear(cell, [&](std::uint32_t k) {
+            members_.push_back(k);
+            return true;
+        });
+        cell_ = cell;
+        gathered_ = true;
+        return true;
+    }
+    const std::vector<std::uint32_t> &members() const { return members_; }
+    const std::vector<std::uint32_t> &around(const Eigen::Vector3d &q) {
+        gather(q);
         return members_;
     }
 

@@ -106,10 +106,9 @@ inline double squaredDistance(const Eigen::Vector3d &a, const Eigen::Vector3d &b
     return result;
 }
 
-/// The instance points in the 27 cells around a query's cell (CellCandidates' neighbourhood),
-/// copied contiguously and cut into runs of one instance each: a query then tests an instance's
-/// points only until the first one within the radius. Gathered again only when the query's cell
-/// changes.
+/// The instance points around a query (CellCandidates), copied contiguously and cut into runs of
+/// one instance each: a query then tests an instance's points only until the first one within the
+/// radius. Cut again only when the candidates change.
 class InstanceRuns {
   public:
     struct Run {
@@ -119,24 +118,20 @@ class InstanceRuns {
     InstanceRuns(const CellIndex &grid,
                  const std::vector<Eigen::Vector3d> &points,
                  const std::vector<std::uint32_t> &instance_of)
-        : grid_(grid), points_(points), instance_of_(instance_of) {}
+        : candidates_(grid), points_(points), instance_of_(instance_of) {}
 
     void gather(const Eigen::Vector3d &q) {
-        const Voxel cell = toVoxel(q, grid_.cellSize());
-        if (gathered_ && cell == cell_) return;
+        if (!candidates_.gather(q)) return;
         points_near_.clear();
         runs_.clear();
-        grid_.forEachNear(cell, [&](std::uint32_t k) {
+        for (const std::uint32_t k : candidates_.members()) {
             const auto at = static_cast<std::uint32_t>(points_near_.size());
             if (runs_.empty() || runs_.back().instance != instance_of_[k]) {
                 runs_.push_back({at, at, instance_of_[k]});
             }
             points_near_.push_back(points_[k]);
             runs_.back().end = at + 1;
-            return true;
-        });
-        cell_ = cell;
-        gathered_ = true;
+        }
     }
     const std::vector<Run> &runs() const { return runs_; }
     /// Whether a point of `run` is within squared distance `radius2` of p (squaredDistance).
@@ -148,13 +143,11 @@ class InstanceRuns {
     }
 
   private:
-    const CellIndex &grid_;
+    CellCandidates candidates_;
     const std::vector<Eigen::Vector3d> &points_;
     const std::vector<std::uint32_t> &instance_of_;
     std::vector<Eigen::Vector3d> points_near_;
     std::vector<Run> runs_;
-    Voxel cell_ = Voxel::Zero();
-    bool gathered_ = false;
 };
 
 class StaticNeighbourhood {
