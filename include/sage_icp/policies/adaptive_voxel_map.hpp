@@ -108,19 +108,7 @@ class AdaptiveVoxelMap {
         const std::size_t n = block.size();
         if (n == 0) keys_.insert(key);
         if (semantic_spacing_) return semanticInsert(block, p, label, labels);
-        if (n < n1_) return add(block, p, label);
-        if (n > n2_) return Insertion::kDropped;
-        if (labels.isOrdinary(label)) {
-            for (std::size_t j = 0; j < n; ++j) {
-                if (block.labels[j] != 0) continue;
-                block.points[j] = p;
-                block.labels[j] = label;
-                return Insertion::kReplaced;
-            }
-            return Insertion::kDropped;
-        }
-        if (labels.isCritical(label)) return add(block, p, label);
-        return Insertion::kDropped;
+        return algorithm1(block, p, label, labels, min_spacing2_ > 0.0);
     }
 
     /// Erases the voxels at least r_max from `origin` (see the header comment for the rule).
@@ -200,17 +188,25 @@ class AdaptiveVoxelMap {
                 return Insertion::kRelabelled;
             }
             if (labels.isCritical(label) && block.labels[nearest] != label && n <= n2_) {
-                block.points.push_back(p);
-                block.labels.push_back(label);
-                return Insertion::kAdded;
+                return add(block, p, label, false);
             }
             return Insertion::kDropped;
         }
-        if (n < n1_) {
-            block.points.push_back(p);
-            block.labels.push_back(label);
-            return Insertion::kAdded;
-        }
+        // No stored point within the spacing: nothing for add() to check again.
+        return algorithm1(block, p, label, labels, false);
+    }
+
+    /// Algorithm 1 for a voxel of n points: n < N1 adds; N1 <= n <= N2 adds a critical point and
+    /// lets an ordinary one replace an unlabeled point; otherwise the point is dropped. An added
+    /// point closer than the minimum spacing to a stored one is dropped when `check_spacing`.
+    template <class Labels>
+    Insertion algorithm1(detail::VoxelPoints &block,
+                         const Eigen::Vector3d &p,
+                         Label label,
+                         const Labels &labels,
+                         bool check_spacing) const {
+        const std::size_t n = block.size();
+        if (n < n1_) return add(block, p, label, check_spacing);
         if (n > n2_) return Insertion::kDropped;
         if (labels.isOrdinary(label)) {
             for (std::size_t j = 0; j < n; ++j) {
@@ -221,16 +217,15 @@ class AdaptiveVoxelMap {
             }
             return Insertion::kDropped;
         }
-        if (labels.isCritical(label)) {
-            block.points.push_back(p);
-            block.labels.push_back(label);
-            return Insertion::kAdded;
-        }
+        if (labels.isCritical(label)) return add(block, p, label, check_spacing);
         return Insertion::kDropped;
     }
 
-    Insertion add(detail::VoxelPoints &block, const Eigen::Vector3d &p, Label label) const {
-        if (min_spacing2_ > 0.0) {
+    Insertion add(detail::VoxelPoints &block,
+                  const Eigen::Vector3d &p,
+                  Label label,
+                  bool check_spacing) const {
+        if (check_spacing) {
             for (const auto &q : block.points) {
                 if ((q - p).squaredNorm() < min_spacing2_) return Insertion::kDropped;
             }
