@@ -589,3 +589,54 @@ TEST_CASE("RDI with buffers kept from call to call equals RDI without them", "[r
     CHECK(ra.removed == rb.removed);
     CHECK(a.points == b.points);
 }
+
+TEST_CASE("RDI's static points: one pass for two radii, or from a wider gather, as from the scan",
+          "[rdi]") {
+    using sage_icp::detail::StaticPoints;
+    const SemanticKittiLabels labels;
+    // A 40 x 40 m ground with two cars (the wide gather holds a small part of it), and the same
+    // ground with a vehicle label on every 7th point (most of it: the one-pass form gives up).
+    LabelledCloud sparse;
+    addGround(sparse);
+    addCar(sparse, {-10.0, 7.5, 0});
+    addCar(sparse, {12.0, 0.0, 0});
+    LabelledCloud scattered = sparse;
+    for (std::size_t i = 0; i < scattered.size(); i += 7) scattered.labels[i] = kCar;
+    for (const LabelledCloud *cloud : {&sparse, &scattered}) {
+        std::vector<Eigen::Vector3d> vehicles, first_car;
+        for (std::size_t i = 0; i < cloud->size(); ++i) {
+            if (!labels.isDynamic(cloud->labels[i])) continue;
+            vehicles.push_back(cloud->points[i]);
+            if (cloud->points[i].x() < 0.0) first_car.push_back(cloud->points[i]);
+        }
+        // Nested cells (2 r <= w, r == w) and cells that do not nest (0.5 in 0.7).
+        for (const auto &[r, w] : {std::pair{0.5, 2.0}, std::pair{1.0, 1.0}, std::pair{0.5, 0.7}}) {
+            CAPTURE(cloud == &sparse, r, w);
+            StaticPoints narrow, wide, direct_narrow, direct_wide;
+            direct_narrow.gather(*cloud, labels, vehicles, r, 2);
+            direct_wide.gather(*cloud, labels, vehicles, w, 1);
+            const bool both =
+                StaticPoints::gatherBoth(*cloud, labels, vehicles, r, narrow, w, wide, 2);
+            CHECK(both == (cloud == &sparse));
+            CHECK(narrow.points() == direct_narrow.points());
+            CHECK(narrow.landmark() == direct_narrow.landmark());
+            CHECK(direct_narrow.size() > 0);
+            if (both) {
+                CHECK(wide.points() == direct_wide.points());
+                CHECK(wide.landmark() == direct_wide.landmark());
+                CHECK(wide.size() < cloud->size() / 2);
+            }
+            // Around a subset of the vehicle points, from the wide gather.
+            StaticPoints from_wider, from_scan;
+            from_scan.gather(*cloud, labels, first_car, r, 1);
+            if (r == w || 2.0 * r <= w) {
+                from_wider.gather(direct_wide, first_car, r, 2);
+                CHECK(from_wider.points() == from_scan.points());
+                CHECK(from_wider.landmark() == from_scan.landmark());
+            } else {
+                CHECK_THROWS_AS(from_wider.gather(direct_wide, first_car, r, 2),
+                                std::invalid_argument);
+            }
+        }
+    }
+}

@@ -169,6 +169,9 @@ DynamicRemovalResult detectDynamicInstances(const LabelledCloud &cloud,
     // Static points near the instances only (small clusters need no evidence), at the first
     // radius; a second, wider neighbourhood is built only around instances it leaves undecided.
     const bool ratio = setting.rule == DynamicRemovalSetting::Rule::kLandmarkRatio;
+    // Step 5 may widen the search around instances the first radius leaves undecided.
+    const bool widens = ratio && setting.max_search_radius > setting.search_radius;
+    bool around_all = false;  // kept.around_all holds the static points at that radius
     struct InstancePoints {
         std::vector<Eigen::Vector3d> points;
         std::vector<std::uint32_t> instance;  ///< of each point: its index into `cluster`
@@ -210,7 +213,14 @@ DynamicRemovalResult detectDynamicInstances(const LabelledCloud &cloud,
         const double r = ratio ? setting.search_radius : setting.reference_radius;
         const InstancePoints all = pointsOf([](std::size_t) { return true; });
         detail::StaticNeighbourhood &near = kept.near;
-        near.build(cloud, labels, all.points, r, !ratio, num_threads);
+        if (widens) {
+            // The pass over the scan also keeps the static points at the widest radius, where
+            // the wider neighbourhood below gathers from (unless they are most of the scan).
+            around_all = near.build(cloud, labels, all.points, r, kept.around_all,
+                                    setting.max_search_radius, num_threads);
+        } else {
+            near.build(cloud, labels, all.points, r, !ratio, num_threads);
+        }
         for (const std::uint32_t c : all.cluster) {
             decided[c].first_point = first[c];
             decided[c].size = members[c].size();
@@ -228,13 +238,18 @@ DynamicRemovalResult detectDynamicInstances(const LabelledCloud &cloud,
         for (const std::uint32_t c : all.cluster) decide(decided[c]);
     }
     // Step 5: the radius doubled for the instances without a static point, all at once per radius.
-    if (ratio && setting.max_search_radius > setting.search_radius) {
+    if (widens) {
         const auto undecided = [&](std::size_t c) { return decided[c].static_points == 0; };
         const InstancePoints wide_points = pointsOf(undecided);
         if (!wide_points.points.empty()) {
             detail::StaticNeighbourhood &wide = kept.wide;
-            wide.build(cloud, labels, wide_points.points, setting.max_search_radius, false,
-                       num_threads);
+            if (around_all) {
+                wide.build(kept.around_all, wide_points.points, setting.max_search_radius, false,
+                           num_threads);
+            } else {
+                wide.build(cloud, labels, wide_points.points, setting.max_search_radius, false,
+                           num_threads);
+            }
             double r = setting.search_radius;
             while (r < setting.max_search_radius) {
                 r = std::min(2.0 * r, setting.max_search_radius);

@@ -150,9 +150,173 @@ class InstanceRuns {
     std::vector<Run> runs_;
 };
 
+/// The static points of a scan (non-zero labels that are not dynamic) in the 27 cells of edge
+/// `radius` around any vehicle point's cell, in input order, with their landmark flags. Gathered
+/// from the scan, or from a wider gather: one of at least this radius around a superset of the
+/// vehicle points holds every point this one takes, in the same order, so the result is the same
+/// and RDI's two neighbourhoods pass over the scan once. Reuses the storage of the last gather:
+/// over a sequence, a frame allocates nothing once the sizes have been reached (fresh pages made
+/// RDI up to twice as slow, bench/RESULTS.md).
+class StaticPoints {
+  public:
+    template <class Labels>
+    void gather(const LabelledCloud &cloud,
+                const Labels &labels,
+                const std::vector<Eigen::Vector3d> &vehicle_points,
+                double radius,
+                int threads = 1) {
+        gatherFrom(cloud.size(), vehicle_points, radius, threads, [&](std::size_t i) {
+            return std::pair<const Eigen::Vector3d &, int>(cloud.points[i],
+                                                           landmarkOf(cloud, labels, i));
+        });
+    }
+    /// From `wider`, gathered around a superset of `vehicle_points` with a radius >= `radius`.
+    void gather(const StaticPoints &wider,
+                const std::vector<Eigen::Vector3d> &vehicle_points,
+                double radius,
+                int threads = 1) {
+        if (!nested(radius, wider.radius_)) {
+            throw std::invalid_argument(
+                "dynamic_removal_search.hpp: a gather from another needs its radius equal or at "
+                "least twice this one's (its cells must hold these)");
+        }
+        gatherFrom(wider.size(), vehicle_points, radius, threads, [&](std::size_t i) {
+            return std::pair<const Eigen::Vector3d &, int>(wider.points_[i], wider.landmark_[i]);
+        });
+    }
+
+    /// gather(cloud, ...) into `narrow` at `radius` and into `wide` at `wide_radius` >= `radius`
+    /// around the same vehicle points, in one pass over the scan (when the cells nest, a point
+    /// outside `wide`'s is outside `narrow`'s and is rejected once). When a sample of the scan says
+    /// that `wide` would hold most of it (noisy labels scatter vehicle points everywhere), one pass
+    /// would save nothing: only `narrow` is gathered, and false returned.
+    template <class Labels>
+    static bool gatherBoth(const LabelledCloud &cloud,
+                           const Labels &labels,
+                           const std::vector<Eigen::Vector3d> &vehicle_points,
+                           double radius,
+                           StaticPoints &narrow,
+                           double wide_radius,
+                           StaticPoints &wide,
+                           int threads = 1) {
+        if (radius > wide_radius) {
+            throw std::invalid_argument("dynamic_removal_search.hpp: the wide radius is smaller");
+        }
+        wide.prepare(vehicle_points, wide_radius, cloud.size());
+        constexpr std::size_t kSampleStep = 61;
+        std::size_t sampled = 0, inside = 0;
+        for (std::size_t i = 0; i < cloud.size(); i += kSampleStep) {
+            if (landmarkOf(cloud, labels, i) < 0) continue;
+            ++sampled;
+            inside += wide.takes(cloud.points[i]) ? 1 : 0;
+        }
+        if (2 * inside > sampled) {
+            narrow.gather(cloud, labels, vehicle_points, radius, threads);
+            return false;
+        }
+        narrow.prepare(vehicle_points, radius, cloud.size());
+        const bool cells_nest = nested(radius, wide_radius);
+        parallelFor(narrow.blocks_.size(), threads, [&](std::size_t b) {
+            const std::size_t end = std::min(cloud.size(), (b + 1) * kBlock);
+            for (std::size_t i = b * kBlock; i < end; ++i) {
+                const int landmark = landmarkOf(cloud, labels, i);
+                if (landmark < 0) continue;
+                const Eigen::Vector3d &p = cloud.points[i];
+                const bool in_wide = wide.takes(p);
+                if (in_wide) wide.blocks_[b].push(p, landmark);
+                if ((in_wide || !cells_nest) && narrow.takes(p))
+                    narrow.blocks_[b].push(p, landmark);
+            }
+        });
+        narrow.join();
+        wide.join();
+        return true;
+    }
+
+    double radius() const { return radius_; }
+    std::size_t size() const { return points_.size(); }
+    const std::vector<Eigen::Vector3d> &points() const { return points_; }
+    const std::vector<std::uint8_t> &landmark() const { return landmark_; }
+
+  private:
+    static constexpr std::size_t kBlock = 8192;  ///< points per parallel block
+
+    /// Whether the 27 cells of edge r around a point's cell lie inside the 27 cells of edge w
+    /// around its cell: each reaches less than 2 r from the point along an axis, and any point
+    /// less than w away is inside the second.
+    static bool nested(double r, double w) { return r == w || 2.0 * r <= w; }
+
+    /// 1 for a landmark, 0 for another static point, -1 for a point that is not static.
+    template <class Labels>
+    static int landmarkOf(const LabelledCloud &cloud, const Labels &labels, std::size_t i) {
+        const Label l = cloud.labels[i];
+        return (l == 0 || labels.isDynamic(l)) ? -1 : labels.isLandmark(l) ? 1 : 0;
+    }
+
+    /// The cells around `vehicle_points`, and empty blocks for n input points.
+    void prepare(const std::vector<Eigen::Vector3d> &vehicle_points, double radius, std::size_t n) {
+        radius_ = radius;
+        vehicle_cells_.clear();
+        for (const auto &p : vehicle_points) vehicle_cells_.insert(toVoxel(p, radius));
+        withNeighbours(vehicle_cells_, near_cells_);
+        columns_.rebuild(near_cells_);
+        blocks_.resize((n + kBlock - 1) / kBlock);
+        for (Gathered &g : blocks_) {
+            g.points.clear();
+            g.landmark.clear();
+        }
+    }
+    bool takes(const Eigen::Vector3d &p) const {
+        const int x = floorToInt(p.x() / radius_), y = floorToInt(p.y() / radius_);
+        return columns_.mayHold(x, y) &&
+               near_cells_.count(Voxel(x, y, floorToInt(p.z() / radius_))) != 0;
+    }
+    /// The blocks joined in order: the same points for any number of threads.
+    void join() {
+        points_.clear();
+        landmark_.clear();
+        for (const Gathered &g : blocks_) {
+            points_.insert(points_.end(), g.points.begin(), g.points.end());
+            landmark_.insert(landmark_.end(), g.landmark.begin(), g.landmark.end());
+        }
+    }
+    /// `at(i)`: input point i and its landmark flag, -1 for a point that is not static.
+    template <class At>
+    void gatherFrom(std::size_t n,
+                    const std::vector<Eigen::Vector3d> &vehicle_points,
+                    double radius,
+                    int threads,
+                    At &&at) {
+        prepare(vehicle_points, radius, n);
+        parallelFor(blocks_.size(), threads, [&](std::size_t b) {
+            const std::size_t end = std::min(n, (b + 1) * kBlock);
+            for (std::size_t i = b * kBlock; i < end; ++i) {
+                const auto [p, landmark] = at(i);
+                if (landmark >= 0 && takes(p)) blocks_[b].push(p, landmark);
+            }
+        });
+        join();
+    }
+
+    double radius_ = 0.0;
+    std::vector<Eigen::Vector3d> points_;
+    std::vector<std::uint8_t> landmark_;
+    struct Gathered {
+        std::vector<Eigen::Vector3d> points;
+        std::vector<std::uint8_t> landmark;
+        void push(const Eigen::Vector3d &p, int is_landmark) {
+            points.push_back(p);
+            landmark.push_back(static_cast<std::uint8_t>(is_landmark));
+        }
+    };
+    std::vector<Gathered> blocks_;  ///< per parallel block, kept for the next gather
+    CellSet vehicle_cells_, near_cells_;
+    CellColumns columns_;
+};
+
 class StaticNeighbourhood {
   public:
-    StaticNeighbourhood() : adaptor_{points_} {}
+    StaticNeighbourhood() : adaptor_{gathered_.points()} {}
     /// build(...) at construction.
     template <class Labels>
     StaticNeighbourhood(const LabelledCloud &cloud,
@@ -168,11 +332,9 @@ class StaticNeighbourhood {
     StaticNeighbourhood(const StaticNeighbourhood &) = delete;
     StaticNeighbourhood &operator=(const StaticNeighbourhood &) = delete;
 
-    /// Static points: non-zero labels that are not dynamic. `max_radius` bounds every later query.
-    /// `with_multiplicity`: countWithMultiplicity will be asked (it needs a k-d tree). The scan is
-    /// tested in parallel blocks and gathered in input order: the same points for any `threads`.
-    /// Reuses the storage of the last build: over a sequence, a frame allocates nothing once the
-    /// sizes have been reached (fresh pages made RDI up to twice as slow, bench/RESULTS.md).
+    /// The static points near `vehicle_points` (StaticPoints), indexed. `max_radius` bounds every
+    /// later query. `with_multiplicity`: countWithMultiplicity will be asked (it needs a k-d tree).
+    /// The same points for any `threads`.
     template <class Labels>
     void build(const LabelledCloud &cloud,
                const Labels &labels,
@@ -180,47 +342,36 @@ class StaticNeighbourhood {
                double max_radius,
                bool with_multiplicity = false,
                int threads = 1) {
-        max_radius_ = max_radius;
-        vehicle_cells_.clear();
-        for (const auto &p : vehicle_points) vehicle_cells_.insert(toVoxel(p, max_radius));
-        withNeighbours(vehicle_cells_, near_cells_);
-        columns_.rebuild(near_cells_);
-        // Each block gathers its own points; the blocks are joined in order.
-        constexpr std::size_t kBlock = 8192;
-        blocks_.resize((cloud.size() + kBlock - 1) / kBlock);
-        parallelFor(blocks_.size(), threads, [&](std::size_t b) {
-            Gathered &out = blocks_[b];
-            out.points.clear();
-            out.landmark.clear();
-            const std::size_t end = std::min(cloud.size(), (b + 1) * kBlock);
-            for (std::size_t i = b * kBlock; i < end; ++i) {
-                const Label l = cloud.labels[i];
-                if (l == 0 || labels.isDynamic(l)) continue;
-                const Eigen::Vector3d &p = cloud.points[i];
-                const int x = floorToInt(p.x() / max_radius), y = floorToInt(p.y() / max_radius);
-                if (!columns_.mayHold(x, y)) continue;
-                if (near_cells_.count(Voxel(x, y, floorToInt(p.z() / max_radius))) == 0) continue;
-                out.points.push_back(p);
-                out.landmark.push_back(labels.isLandmark(l) ? 1 : 0);
-            }
-        });
-        points_.clear();
-        landmark_.clear();
-        for (const Gathered &g : blocks_) {
-            points_.insert(points_.end(), g.points.begin(), g.points.end());
-            landmark_.insert(landmark_.end(), g.landmark.begin(), g.landmark.end());
-        }
-        tree_.reset();
-        has_grid_ = !with_multiplicity;
-        if (with_multiplicity) {
-            tree_ = std::make_unique<PointVectorTree>(
-                3, adaptor_, nanoflann::KDTreeSingleIndexAdaptorParams(10));
-        } else {
-            grid_.rebuild(points_, max_radius);
-        }
+        gathered_.gather(cloud, labels, vehicle_points, max_radius, threads);
+        index(with_multiplicity);
+    }
+    /// The same, and `wider` gathered at `wider_radius` around the same points in the same pass
+    /// (StaticPoints::gatherBoth), for a later build from it, unless that would save nothing:
+    /// false then, and `wider` is not gathered. Grid only.
+    template <class Labels>
+    bool build(const LabelledCloud &cloud,
+               const Labels &labels,
+               const std::vector<Eigen::Vector3d> &vehicle_points,
+               double max_radius,
+               StaticPoints &wider,
+               double wider_radius,
+               int threads = 1) {
+        const bool gathered_wider = StaticPoints::gatherBoth(
+            cloud, labels, vehicle_points, max_radius, gathered_, wider_radius, wider, threads);
+        index(false);
+        return gathered_wider;
+    }
+    /// The same from a wider gather (StaticPoints::gather's condition).
+    void build(const StaticPoints &wider,
+               const std::vector<Eigen::Vector3d> &vehicle_points,
+               double max_radius,
+               bool with_multiplicity = false,
+               int threads = 1) {
+        gathered_.gather(wider, vehicle_points, max_radius, threads);
+        index(with_multiplicity);
     }
 
-    std::size_t size() const { return points_.size(); }
+    std::size_t size() const { return gathered_.size(); }
 
     /// |P_r| and |P_ic| of every instance at once: for each instance, the distinct static
     /// (landmark) points within `radius` of any of its points; `instance_of[k]` in [0, counts'
@@ -248,6 +399,8 @@ class StaticNeighbourhood {
         std::fill(num_landmark.begin(), num_landmark.end(), 0);
         const CellIndex instances(queries, radius);
         const double radius2 = radius * radius;
+        const std::vector<Eigen::Vector3d> &points = gathered_.points();
+        const std::vector<std::uint8_t> &landmark = gathered_.landmark();
         constexpr std::size_t kCellsPerBlock = 256;
         const std::size_t num_blocks = (grid_.numCells() + kCellsPerBlock - 1) / kCellsPerBlock;
         // Each block's tally per instance (with the last static point it counted, so that a point
@@ -266,7 +419,7 @@ class StaticNeighbourhood {
             for (auto cell = static_cast<std::uint32_t>(b * kCellsPerBlock); cell < end_cell;
                  ++cell) {
                 for (const std::uint32_t *m = grid_.begin(cell); m != grid_.end(cell); ++m) {
-                    const Eigen::Vector3d &p = points_[*m];
+                    const Eigen::Vector3d &p = points[*m];
                     near.gather(p);
                     // An instance counts p once: its remaining points are skipped after a hit.
                     for (const InstanceRuns::Run &run : near.runs()) {
@@ -274,7 +427,7 @@ class StaticNeighbourhood {
                         if (t.last_point == *m || !near.anyWithin(run, p, radius2)) continue;
                         t.last_point = *m;
                         ++t.num_static;
-                        t.num_landmark += landmark_[*m];
+                        t.num_landmark += landmark[*m];
                     }
                 }
             }
@@ -295,7 +448,7 @@ class StaticNeighbourhood {
         check(radius);
         if (!tree_)
             throw std::logic_error("dynamic_removal_search.hpp: built without multiplicity");
-        AllHits hits{radius * radius, landmark_};
+        AllHits hits{radius * radius, gathered_.landmark()};
         for (const auto &q : queries)
             tree_->findNeighbors(hits, q.data(), nanoflann::SearchParams());
         num_static = hits.total;
@@ -322,32 +475,34 @@ class StaticNeighbourhood {
     };
 
     void check(double radius) const {
-        if (radius > max_radius_) {
+        if (radius > gathered_.radius()) {
             throw std::invalid_argument(
                 "dynamic_removal_search.hpp: query radius exceeds the neighbourhood's radius");
         }
     }
 
-    double max_radius_ = 0.0;
-    std::vector<Eigen::Vector3d> points_;
-    std::vector<std::uint8_t> landmark_;
+    void index(bool with_multiplicity) {
+        tree_.reset();
+        has_grid_ = !with_multiplicity;
+        if (with_multiplicity) {
+            tree_ = std::make_unique<PointVectorTree>(
+                3, adaptor_, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+        } else {
+            grid_.rebuild(gathered_.points(), gathered_.radius());
+        }
+    }
+
+    StaticPoints gathered_;  ///< first: the k-d tree's adaptor refers to its points
     PointVectorAdaptor adaptor_;
     std::unique_ptr<PointVectorTree> tree_;  ///< with_multiplicity only
     CellIndex grid_;                         ///< otherwise
     bool has_grid_ = false;
-    // build's scratch, kept for the next build.
-    struct Gathered {
-        std::vector<Eigen::Vector3d> points;
-        std::vector<std::uint8_t> landmark;
-    };
-    std::vector<Gathered> blocks_;
-    CellSet vehicle_cells_, near_cells_;
-    CellColumns columns_;
 };
 
 /// RDI's neighbourhoods, kept from frame to frame by the pipeline stage so that their storage is
 /// reused (detectDynamicInstances).
 struct DynamicRemovalBuffers {
+    StaticPoints around_all;  ///< at the widest radius, around every instance
     StaticNeighbourhood near, wide;
 };
 
