@@ -165,10 +165,8 @@ class StaticPoints {
                 const std::vector<Eigen::Vector3d> &vehicle_points,
                 double radius,
                 int threads = 1) {
-        gatherFrom(cloud.size(), vehicle_points, radius, threads, [&](std::size_t i) {
-            return std::pair<const Eigen::Vector3d &, int>(cloud.points[i],
-                                                           landmarkOf(cloud, labels, i));
-        });
+        prepare(vehicle_points, radius, cloud.size());
+        collect(cloud, labels, threads);
     }
     /// From `wider`, gathered around a superset of `vehicle_points` with a radius >= `radius`.
     void gather(const StaticPoints &wider,
@@ -180,16 +178,17 @@ class StaticPoints {
                 "dynamic_removal_search.hpp: a gather from another needs its radius equal or at "
                 "least twice this one's (its cells must hold these)");
         }
-        gatherFrom(wider.size(), vehicle_points, radius, threads, [&](std::size_t i) {
+        prepare(vehicle_points, radius, wider.size());
+        collect(wider.size(), threads, [&](std::size_t i) {
             return std::pair<const Eigen::Vector3d &, int>(wider.points_[i], wider.landmark_[i]);
         });
     }
 
-    /// gather(cloud, ...) into `narrow` at `radius` and into `wide` at `wide_radius` >= `radius`
-    /// around the same vehicle points, in one pass over the scan (when the cells nest, a point
-    /// outside `wide`'s is outside `narrow`'s and is rejected once). When a sample of the scan says
-    /// that `wide` would hold most of it (noisy labels scatter vehicle points everywhere), one pass
-    /// would save nothing: only `narrow` is gathered, and false returned.
+    /// gather(cloud, ...) into `wide` at `wide_radius`, then `narrow` at `radius` from it (or
+    /// from the scan, where the cells do not nest), around the same vehicle points. When a sample
+    /// of the scan says that `wide` would hold most of it (noisy labels scatter vehicle points
+    /// everywhere), it would save nothing: only `narrow` is gathered, from the scan, `wide` is
+    /// left empty, and false returned.
     template <class Labels>
     static bool gatherBoth(const LabelledCloud &cloud,
                            const Labels &labels,
@@ -210,27 +209,19 @@ class StaticPoints {
             ++sampled;
             inside += wide.takes(cloud.points[i]) ? 1 : 0;
         }
-        if (2 * inside > sampled) {
-            narrow.gather(cloud, labels, vehicle_points, radius, threads);
-            return false;
+        const bool most = 2 * inside > sampled;
+        if (most) {
+            wide.points_.clear();
+            wide.landmark_.clear();
+        } else {
+            wide.collect(cloud, labels, threads);
         }
-        narrow.prepare(vehicle_points, radius, cloud.size());
-        const bool cells_nest = nested(radius, wide_radius);
-        parallelFor(narrow.blocks_.size(), threads, [&](std::size_t b) {
-            const std::size_t end = std::min(cloud.size(), (b + 1) * kBlock);
-            for (std::size_t i = b * kBlock; i < end; ++i) {
-                const int landmark = landmarkOf(cloud, labels, i);
-                if (landmark < 0) continue;
-                const Eigen::Vector3d &p = cloud.points[i];
-                const bool in_wide = wide.takes(p);
-                if (in_wide) wide.blocks_[b].push(p, landmark);
-                if ((in_wide || !cells_nest) && narrow.takes(p))
-                    narrow.blocks_[b].push(p, landmark);
-            }
-        });
-        narrow.join();
-        wide.join();
-        return true;
+        if (!most && nested(radius, wide_radius)) {
+            narrow.gather(wide, vehicle_points, radius, threads);
+        } else {
+            narrow.gather(cloud, labels, vehicle_points, radius, threads);
+        }
+        return !most;
     }
 
     double radius() const { return radius_; }
@@ -280,14 +271,18 @@ class StaticPoints {
             landmark_.insert(landmark_.end(), g.landmark.begin(), g.landmark.end());
         }
     }
-    /// `at(i)`: input point i and its landmark flag, -1 for a point that is not static.
+    /// The prepared cells' points of the scan.
+    template <class Labels>
+    void collect(const LabelledCloud &cloud, const Labels &labels, int threads) {
+        collect(cloud.size(), threads, [&](std::size_t i) {
+            return std::pair<const Eigen::Vector3d &, int>(cloud.points[i],
+                                                           landmarkOf(cloud, labels, i));
+        });
+    }
+    /// The prepared cells' points of n inputs; `at(i)`: input point i and its landmark flag, -1
+    /// for a point that is not static. Blocks in parallel, joined in order.
     template <class At>
-    void gatherFrom(std::size_t n,
-                    const std::vector<Eigen::Vector3d> &vehicle_points,
-                    double radius,
-                    int threads,
-                    At &&at) {
-        prepare(vehicle_points, radius, n);
+    void collect(std::size_t n, int threads, At &&at) {
         parallelFor(blocks_.size(), threads, [&](std::size_t b) {
             const std::size_t end = std::min(n, (b + 1) * kBlock);
             for (std::size_t i = b * kBlock; i < end; ++i) {
