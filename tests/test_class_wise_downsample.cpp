@@ -11,6 +11,7 @@
 #include <set>
 
 #include "sage_icp/detail/first_point_per_voxel.hpp"
+#include "sage_icp/detail/stable_scatter.hpp"
 #include "sage_icp/io/kitti.hpp"
 #include "sage_icp/sage_icp.hpp"
 #include "test_support.hpp"
@@ -264,6 +265,44 @@ TEST_CASE("Downsampling keeps the first input point of each voxel, the same for 
                     CHECK(inInputOrder(in, out).points ==
                           firstPointsInInputOrder(in, voxel_size).points);
                 }
+            }
+        }
+    }
+}
+
+TEST_CASE("The parallel counting sort places items as a stable sort does, for any threads",
+          "[downsample]") {
+    // Few buckets and many (the radix sort's 2048), one chunk and many, empty buckets; the
+    // positions against std::stable_sort's, and the bucket starts against the counts.
+    std::vector<std::uint32_t> starts, counts;
+    for (std::uint32_t seed = 1; seed <= 40; ++seed) {
+        std::mt19937_64 rng(seed);
+        const std::size_t n = seed % 4 == 0 ? rng() % 8 : 1 + rng() % 60000;
+        const std::size_t buckets = seed % 2 == 0 ? 1 + rng() % 7 : 2048;
+        std::vector<std::uint32_t> bucket(n);
+        for (auto &b : bucket) b = static_cast<std::uint32_t>(rng() % buckets);
+        std::vector<std::uint32_t> expected(n);
+        std::iota(expected.begin(), expected.end(), 0u);
+        std::stable_sort(expected.begin(), expected.end(),
+                         [&](std::uint32_t a, std::uint32_t b) { return bucket[a] < bucket[b]; });
+        for (const int threads : {1, 2, 4}) {
+            for (const std::size_t min_parallel : {std::size_t{1}, std::size_t{16384}}) {
+                INFO("seed " << seed << ", n " << n << ", threads " << threads << ", min_parallel "
+                             << min_parallel);
+                std::vector<std::uint32_t> sorted(n, ~0u);
+                sage_icp::detail::stableScatter(
+                    n, buckets, [&](std::size_t i) { return bucket[i]; },
+                    [&](std::size_t i, std::uint32_t at) {
+                        sorted[at] = static_cast<std::uint32_t>(i);
+                    },
+                    starts, counts, threads, min_parallel);
+                REQUIRE(sorted == expected);
+                REQUIRE(starts.size() == buckets + 1);
+                for (std::size_t b = 0; b < buckets; ++b) {
+                    const auto in_b = std::count(bucket.begin(), bucket.end(), b);
+                    REQUIRE(starts[b + 1] - starts[b] == static_cast<std::uint32_t>(in_b));
+                }
+                REQUIRE(starts[buckets] == n);
             }
         }
     }

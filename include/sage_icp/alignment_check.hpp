@@ -25,9 +25,12 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <vector>
 
+#include "sage_icp/detail/parallel.hpp"
 #include "sage_icp/detail/setting_check.hpp"
 #include "sage_icp/detail/symmetric_eigen.hpp"
 #include "sage_icp/labelled_cloud.hpp"
@@ -94,13 +97,25 @@ struct AlignmentReport {
     }
 };
 
-/// Evaluates `source` (sensor frame) registered at `pose` against `map` (any MapPolicy).
+namespace detail {
+/// What one sample of checkAlignment found: computed in parallel, summed in sample order.
+struct AlignmentSample {
+    Eigen::Matrix3d info_s;  ///< I_i in the sensor frame, when `shape` and not `line`
+    bool consistent = false;
+    bool shape = false;  ///< enough map neighbours for a covariance
+    bool line = false;
+};
+}  // namespace detail
+
+/// Evaluates `source` (sensor frame) registered at `pose` against `map` (any MapPolicy). The
+/// samples are evaluated on `threads` threads and summed in order: the same report for any count.
 template <class Map>
 AlignmentReport checkAlignment(const LabelledCloud &source,
                                const Eigen::Isometry3d &pose,
                                const Map &map,
                                double voxel_size,
-                               const AlignmentCheckSetting &setting) {
+                               const AlignmentCheckSetting &setting,
+                               int threads = 1) {
     AlignmentReport report;
     if (!setting.enabled || source.empty() || map.empty()) return report;
     report.evaluated = true;
@@ -109,15 +124,12 @@ AlignmentReport checkAlignment(const LabelledCloud &source,
     const double eps2 = setting.noise * setting.noise;
     const std::size_t stride = std::max<std::size_t>(1, source.size() / setting.max_samples);
     const Eigen::Matrix3d R = pose.linear();
+    const std::size_t tried = (source.size() + stride - 1) / stride;
 
-    Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
-    double range2 = 0.0, all_range2 = 0.0;  // of the samples in H, of all
-    std::size_t contributing = 0;
-    std::size_t consistent = 0, tried = 0;
-    for (std::size_t i = 0; i < source.size(); i += stride) {
-        ++tried;
-        const Eigen::Vector3d &s = source.points[i];
-        const Eigen::Vector3d p = pose * s;
+    std::vector<detail::AlignmentSample> samples(tried);
+    const auto evaluate = [&](std::size_t k) {
+        detail::AlignmentSample &sample = samples[k];
+        const Eigen::Vector3d p = pose * source.points[k * stride];
         Eigen::Vector3d sum = Eigen::Vector3d::Zero();
         Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
         std::size_t count = 0;
@@ -134,9 +146,10 @@ AlignmentReport checkAlignment(const LabelledCloud &source,
             return radius2;  // only voxels within the radius are visited
         });
         if (count < setting.min_neighbours) {  // too few for a shape: the nearest point decides
-            consistent += nearest2 < 0.25 * radius2;
-            continue;
+            sample.consistent = nearest2 < 0.25 * radius2;
+            return;
         }
+        sample.shape = true;
         const Eigen::Vector3d mean = sum / static_cast<double>(count);
         const Eigen::Matrix3d cov = outer / static_cast<double>(count) - mean * mean.transpose();
         Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
@@ -144,23 +157,38 @@ AlignmentReport checkAlignment(const LabelledCloud &source,
         const Eigen::Vector3d l = eig.eigenvalues().cwiseMax(0.0);
         const Eigen::Matrix3d &e = eig.eigenvectors();
         Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
-        for (int k = 0; k < 3; ++k) {
-            info += (l(0) + eps2) / (l(k) + eps2) * e.col(k) * e.col(k).transpose();
+        for (int j = 0; j < 3; ++j) {
+            info += (l(0) + eps2) / (l(j) + eps2) * e.col(j) * e.col(j).transpose();
         }
         // The residual of p to its neighbourhood, along what the neighbourhood constrains.
-        consistent += mean.dot(info * mean) < 0.25 * radius2;
+        sample.consistent = mean.dot(info * mean) < 0.25 * radius2;
         // Lines are left out of H: as often as a pole or a rail, a line in a LiDAR map is the scan
         // pattern (one beam's trace where the next one lies beyond the radius: flat ground
         // beyond ~10 m, far walls), and the directions it seems to pin down are the pattern's,
         // not the scene's. Locally the two look the same, so this errs towards reporting
         // degeneracy.
-        const bool line = l(2) - l(1) > setting.max_linearity * l(2);
-        if (!line) {
-            const Eigen::Matrix3d info_s = R.transpose() * info * R;  // into the sensor frame
+        sample.line = l(2) - l(1) > setting.max_linearity * l(2);
+        if (!sample.line) sample.info_s = R.transpose() * info * R;  // into the sensor frame
+    };
+    constexpr std::size_t kBlock = 64;
+    detail::parallelFor((tried + kBlock - 1) / kBlock, threads, [&](std::size_t b) {
+        for (std::size_t k = b * kBlock; k < std::min(tried, (b + 1) * kBlock); ++k) evaluate(k);
+    });
+
+    Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
+    double range2 = 0.0, all_range2 = 0.0;  // of the samples in H, of all
+    std::size_t contributing = 0;
+    std::size_t consistent = 0;
+    for (std::size_t k = 0; k < tried; ++k) {
+        const detail::AlignmentSample &sample = samples[k];
+        consistent += sample.consistent;
+        if (!sample.shape) continue;
+        const Eigen::Vector3d &s = source.points[k * stride];
+        if (!sample.line) {
             Eigen::Matrix<double, 3, 6> J;
             J.leftCols<3>().setIdentity();
             J.rightCols<3>() << 0.0, s.z(), -s.y(), -s.z(), 0.0, s.x(), s.y(), -s.x(), 0.0;
-            H += J.transpose() * info_s * J;
+            H += J.transpose() * sample.info_s * J;
             range2 += s.squaredNorm();
             ++contributing;
         }

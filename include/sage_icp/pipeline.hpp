@@ -214,7 +214,8 @@ class SageICP {
         started_ = true;
         Eigen::Isometry3d pose = first ? last_pose_ : result.registration.pose;
         if (!map_.empty() && result.registration.correspondences > 0) {
-            result.alignment = checkAlignment(source, pose, map_, v, config_.pipeline.alignment);
+            result.alignment =
+                checkAlignment(source, pose, map_, v, config_.pipeline.alignment, threads_);
             if (result.alignment.degenerate()) {  // keep the prediction where the scene is silent
                 const Vector6d xi = se3Log(prediction.inverse() * pose);
                 pose = normalized(prediction * se3Exp(result.alignment.constrainedPart(xi)));

@@ -71,6 +71,7 @@ inline constexpr std::size_t kPreprocessBlock = 8192;
 struct PreprocessBuffers {
     std::vector<LabelledCloud> blocks;
     std::vector<PreprocessStats> stats;
+    std::vector<std::size_t> offsets;  ///< of each block in the output, and the total
     SweepTransforms sweep;
 };
 }  // namespace detail
@@ -175,17 +176,24 @@ void preprocess(const PointT *points,
         block_stats[b] = st;
     });
 
-    out.clear();
-    std::size_t total = 0;
-    for (const auto &block : blocks) total += block.size();
-    out.reserve(total);
+    // The blocks in order, copied in parallel: the copy is a memory-bound pass over the scan.
+    auto &offsets = buffers.offsets;
+    offsets.resize(num_blocks + 1);
+    offsets[0] = 0;
     for (std::size_t b = 0; b < num_blocks; ++b) {
-        out.points.insert(out.points.end(), blocks[b].points.begin(), blocks[b].points.end());
-        out.labels.insert(out.labels.end(), blocks[b].labels.begin(), blocks[b].labels.end());
+        offsets[b + 1] = offsets[b] + blocks[b].size();
         stats.non_finite += block_stats[b].non_finite;
         stats.out_of_range += block_stats[b].out_of_range;
         stats.label_dropped += block_stats[b].label_dropped;
     }
+    out.points.resize(offsets[num_blocks]);  // Eigen's default constructor leaves them as they are
+    out.labels.resize(offsets[num_blocks]);
+    detail::parallelFor(num_blocks, num_threads, [&](std::size_t b) {
+        std::copy(blocks[b].points.begin(), blocks[b].points.end(),
+                  out.points.begin() + offsets[b]);
+        std::copy(blocks[b].labels.begin(), blocks[b].labels.end(),
+                  out.labels.begin() + offsets[b]);
+    });
     stats.kept = out.size();
 }
 

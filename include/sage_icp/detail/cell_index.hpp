@@ -59,7 +59,7 @@ class CellIndex {
             }
             cell_of_point_[i] = last_cell;
         }
-        groupByKey(cell_of_point_, keys_.size(), start_, fill_, members_);
+        groupByKey(cell_of_point_, keys_.size(), start_, counts_, members_);
     }
 
     double cellSize() const { return cell_size_; }
@@ -106,7 +106,7 @@ class CellIndex {
     std::vector<Voxel> keys_;                     ///< by cell number
     std::vector<std::uint32_t> cell_of_point_;    ///< by point
     std::vector<std::uint32_t> start_, members_;  ///< cell c's members: [start_[c], start_[c + 1])
-    std::vector<std::uint32_t> fill_;             ///< rebuild's scratch
+    std::vector<std::uint32_t> counts_;           ///< rebuild's scratch
 };
 
 /// The members of the 27 cells around a point's cell: every point of the grid that can be within

@@ -6,7 +6,8 @@
 // keep distinct keys), and the (key, input position) pairs are sorted by key with a stable radix
 // sort, so by (key, position): the first pair of every key is its voxel's first point. Which points
 // are kept and their order depend on the input alone: the same for any thread count (the threads
-// only compute the voxels, in fixed blocks). No allocation once the scratch has its sizes.
+// work on fixed blocks, and the sort is stable: stable_scatter.hpp). No allocation once the
+// scratch has its sizes.
 //
 // Why scrambled and not input order: the pipeline's 1.5 v pass takes the 0.5 v pass's output as
 // its input, so this order picks which 0.5 v point represents each 1.5 v voxel, and the 0.5 v
@@ -34,6 +35,7 @@
 #include <vector>
 
 #include "sage_icp/detail/parallel.hpp"
+#include "sage_icp/detail/stable_scatter.hpp"
 #include "sage_icp/labelled_cloud.hpp"
 #include "sage_icp/voxel.hpp"
 
@@ -54,10 +56,14 @@ struct FirstPointScratch {
         std::array<double, 3> cell;
         std::uint32_t rank;
     };
+    // Sized by growing only: a vector that shrinks for a small grid would zero the same memory
+    // again for the next large one.
     std::vector<Candidate> candidates;  ///< block b's start at b * kBlock, block_sizes[b] of them
-    std::vector<std::uint32_t> block_sizes;
-    std::vector<std::array<int, 6>> block_bounds;  ///< per block: min x, y, z, max x, y, z
+    std::vector<std::uint32_t> block_sizes, block_far;  ///< candidates per block, far ones of them
+    std::vector<std::array<int, 6>> block_bounds;       ///< per block: min x, y, z, max x, y, z
+    std::vector<std::size_t> offsets;                   ///< per block or chunk, into the output
     std::vector<Keyed> keyed, sort_buffer;
+    std::vector<std::uint32_t> starts, counts;  ///< the radix sort's
     std::vector<FarCell> far;
 };
 
@@ -72,22 +78,26 @@ inline std::uint64_t scrambleKey(std::uint64_t key, int bits) {
     return key ^ (key >> shift);
 }
 
-/// Stable LSD radix sort of `list` by the low `bits` bits of its keys, 11 bits per pass.
-inline void radixSortByKey(std::vector<FirstPointScratch::Keyed> &list,
-                           std::vector<FirstPointScratch::Keyed> &buffer,
-                           int bits) {
+/// Stable LSD radix sort of list[0 .. n - 1] by the low `bits` bits of its keys, 11 bits per pass,
+/// with `buffer` (as long) as the other half of each pass; returns list or buffer, whichever holds
+/// the sorted keys. The same result for any thread count.
+inline FirstPointScratch::Keyed *radixSortByKey(FirstPointScratch::Keyed *list,
+                                                FirstPointScratch::Keyed *buffer,
+                                                std::size_t n,
+                                                int bits,
+                                                FirstPointScratch &scratch,
+                                                int threads) {
     constexpr int kDigit = 11;
     constexpr std::uint64_t kMask = (std::uint64_t{1} << kDigit) - 1;
-    std::array<std::uint32_t, std::size_t{1} << kDigit> count;
-    buffer.resize(list.size());
     for (int shift = 0; shift < bits; shift += kDigit) {
-        count.fill(0u);
-        for (const auto &c : list) ++count[(c.key >> shift) & kMask];
-        std::uint32_t sum = 0;
-        for (auto &n : count) sum += std::exchange(n, sum);
-        for (const auto &c : list) buffer[count[(c.key >> shift) & kMask]++] = c;
-        list.swap(buffer);
+        stableScatter(
+            n, std::size_t{1} << kDigit,
+            [&](std::size_t i) { return static_cast<std::size_t>((list[i].key >> shift) & kMask); },
+            [&](std::size_t i, std::uint32_t at) { buffer[at] = list[i]; }, scratch.starts,
+            scratch.counts, threads);
+        std::swap(list, buffer);
     }
+    return list;
 }
 
 /// Appends to `out` the first point of every voxel of edge `voxel_size` among in[indices[k]],
@@ -106,7 +116,8 @@ inline void firstPointPerVoxel(const LabelledCloud &in,
     constexpr double kPackable = 1 << 20;  // |cell| below this packs into 21 bits per axis
     const auto point = [&](std::size_t k) { return indices != nullptr ? indices[k] : k; };
     // Threads pay off from a few thousand points on; the output does not depend on them.
-    const int used_threads = count < 16384 ? 1 : std::max(1, threads);
+    constexpr std::size_t kMinParallel = 16384;
+    const int used_threads = count < kMinParallel ? 1 : std::max(1, threads);
     constexpr std::size_t kBlock = 8192;
     const std::size_t blocks = (count + kBlock - 1) / kBlock;
     constexpr int kMax = std::numeric_limits<int>::max(), kMin = std::numeric_limits<int>::min();
@@ -118,14 +129,15 @@ inline void firstPointPerVoxel(const LabelledCloud &in,
         v = Voxel(floorToInt(q.x()), floorToInt(q.y()), floorToInt(q.z()));
         return true;
     };
-    scratch.candidates.resize(count);
+    if (scratch.candidates.size() < count) scratch.candidates.resize(count);
     scratch.block_sizes.resize(blocks);
+    scratch.block_far.resize(blocks);
     scratch.block_bounds.resize(blocks);
     parallelFor(blocks, used_threads, [&](std::size_t b) {
         const std::size_t first = b * kBlock, end = std::min(count, first + kBlock);
         FirstPointScratch::Candidate *kept = scratch.candidates.data() + first;
         std::array<int, 6> bounds{kMax, kMax, kMax, kMin, kMin, kMin};
-        std::uint32_t n = 0;
+        std::uint32_t n = 0, far = 0;
         Voxel previous = Voxel::Zero();
         bool previous_near = first > 0 && cellOf(first - 1, previous);
         for (std::size_t k = first; k < end; ++k) {
@@ -135,13 +147,17 @@ inline void firstPointPerVoxel(const LabelledCloud &in,
             previous = voxel;
             previous_near = near;
             kept[n++] = {voxel, static_cast<std::uint32_t>(k), !near};
-            if (!near) continue;
+            if (!near) {
+                ++far;
+                continue;
+            }
             for (int a = 0; a < 3; ++a) {
                 bounds[a] = std::min(bounds[a], voxel[a]);
                 bounds[a + 3] = std::max(bounds[a + 3], voxel[a]);
             }
         }
         scratch.block_sizes[b] = n;
+        scratch.block_far[b] = far;
         scratch.block_bounds[b] = bounds;
     });
     std::array<int, 6> bounds{kMax, kMax, kMax, kMin, kMin, kMin};
@@ -158,43 +174,83 @@ inline void firstPointPerVoxel(const LabelledCloud &in,
         while (bounds[a] <= bounds[a + 3] && (span >> width[a]) != 0) ++width[a];
     }
     const int bits = width[0] + width[1] + width[2];
-    scratch.keyed.clear();
-    scratch.far.clear();
+    // Each block's near candidates go to its own range of the key list, in block order.
+    auto &offsets = scratch.offsets;
+    offsets.resize(blocks + 1);
+    offsets[0] = 0;
     for (std::size_t b = 0; b < blocks; ++b) {
+        offsets[b + 1] = offsets[b] + scratch.block_sizes[b] - scratch.block_far[b];
+    }
+    const std::size_t num_keyed = offsets[blocks];
+    if (scratch.keyed.size() < num_keyed) scratch.keyed.resize(num_keyed);
+    if (scratch.sort_buffer.size() < num_keyed) scratch.sort_buffer.resize(num_keyed);
+    parallelFor(blocks, used_threads, [&](std::size_t b) {
         const FirstPointScratch::Candidate *c = scratch.candidates.data() + b * kBlock;
+        FirstPointScratch::Keyed *keyed = scratch.keyed.data() + offsets[b];
         for (std::uint32_t i = 0; i < scratch.block_sizes[b]; ++i) {
-            if (c[i].far) {
-                const Eigen::Vector3d q = in.points[point(c[i].rank)] / voxel_size;
-                if (!q.allFinite()) {
-                    throw std::invalid_argument("firstPointPerVoxel: a non-finite point");
-                }
-                scratch.far.push_back(
-                    {{std::floor(q.x()), std::floor(q.y()), std::floor(q.z())}, c[i].rank});
-                continue;
-            }
+            if (c[i].far) continue;
             std::uint64_t key = 0;
             for (int a = 0; a < 3; ++a) {
                 key = key << width[a] |
                       static_cast<std::uint64_t>(std::int64_t{c[i].voxel[a]} - bounds[a]);
             }
-            scratch.keyed.push_back({scrambleKey(key, bits), c[i].rank});
+            *keyed++ = {scrambleKey(key, bits), c[i].rank};
+        }
+    });
+    scratch.far.clear();
+    for (std::size_t b = 0; b < blocks; ++b) {
+        const FirstPointScratch::Candidate *c = scratch.candidates.data() + b * kBlock;
+        for (std::uint32_t i = 0; scratch.block_far[b] > 0 && i < scratch.block_sizes[b]; ++i) {
+            if (!c[i].far) continue;
+            const Eigen::Vector3d q = in.points[point(c[i].rank)] / voxel_size;
+            if (!q.allFinite())
+                throw std::invalid_argument("firstPointPerVoxel: a non-finite point");
+            scratch.far.push_back(
+                {{std::floor(q.x()), std::floor(q.y()), std::floor(q.z())}, c[i].rank});
         }
     }
+    const int sort_threads = num_keyed < kMinParallel ? 1 : used_threads;
     // 3. Sorted by (key, rank), a voxel's candidates are adjacent and its first point leads.
-    radixSortByKey(scratch.keyed, scratch.sort_buffer, bits);
+    const FirstPointScratch::Keyed *sorted = radixSortByKey(
+        scratch.keyed.data(), scratch.sort_buffer.data(), num_keyed, bits, scratch, sort_threads);
     std::sort(scratch.far.begin(), scratch.far.end(), [](const auto &a, const auto &b) {
         return a.cell != b.cell ? a.cell < b.cell : a.rank < b.rank;
     });
-    // 4. The leaders, in key order, then the far ones.
-    const auto emit = [&](std::uint32_t rank) {
-        const std::size_t i = point(rank);
-        out.push_back(in.points[i], in.labels[i]);
-    };
-    for (std::size_t i = 0; i < scratch.keyed.size(); ++i) {
-        if (i == 0 || scratch.keyed[i].key != scratch.keyed[i - 1].key) emit(scratch.keyed[i].rank);
-    }
+    // 4. The leaders, in key order, then the far ones; each chunk of the sorted keys writes its
+    // leaders to its own range of the output.
+    const auto leads = [&](std::size_t i) { return i == 0 || sorted[i].key != sorted[i - 1].key; };
+    const std::size_t chunks = (num_keyed + kBlock - 1) / kBlock;
+    offsets.assign(chunks + 1, 0);
+    parallelFor(chunks, sort_threads, [&](std::size_t c) {
+        std::size_t leaders = 0;
+        for (std::size_t i = c * kBlock, end = std::min(num_keyed, i + kBlock); i < end; ++i) {
+            leaders += leads(i);
+        }
+        offsets[c + 1] = leaders;
+    });
+    for (std::size_t c = 0; c < chunks; ++c) offsets[c + 1] += offsets[c];
+    std::size_t far_leaders = 0;
     for (std::size_t i = 0; i < scratch.far.size(); ++i) {
-        if (i == 0 || scratch.far[i].cell != scratch.far[i - 1].cell) emit(scratch.far[i].rank);
+        far_leaders += i == 0 || scratch.far[i].cell != scratch.far[i - 1].cell;
+    }
+    const std::size_t base = out.size();
+    out.points.resize(base + offsets[chunks] + far_leaders);
+    out.labels.resize(out.points.size());
+    const auto emit = [&](std::uint32_t rank, std::size_t at) {
+        const std::size_t i = point(rank);
+        out.points[at] = in.points[i];
+        out.labels[at] = in.labels[i];
+    };
+    parallelFor(chunks, sort_threads, [&](std::size_t c) {
+        std::size_t at = base + offsets[c];
+        for (std::size_t i = c * kBlock, end = std::min(num_keyed, i + kBlock); i < end; ++i) {
+            if (leads(i)) emit(sorted[i].rank, at++);
+        }
+    });
+    std::size_t at = base + offsets[chunks];
+    for (std::size_t i = 0; i < scratch.far.size(); ++i) {
+        if (i == 0 || scratch.far[i].cell != scratch.far[i - 1].cell)
+            emit(scratch.far[i].rank, at++);
     }
 }
 

@@ -6,24 +6,25 @@
 #include <cstdint>
 #include <vector>
 
+#include "sage_icp/detail/stable_scatter.hpp"
+
 namespace sage_icp::detail {
 
 /// Groups the indices 0 .. key.size() - 1 by key[i] (each < num_keys): key k's indices, in
-/// increasing order, are members[start[k]] .. members[start[k + 1] - 1]. `fill` is scratch. The
+/// increasing order, are members[start[k]] .. members[start[k + 1] - 1]. `counts` is scratch. The
 /// three vectors keep their storage, so a caller that keeps them allocates nothing per call.
+/// Serial: with a few keys, two threads scattering into the same buckets were slower (measured on
+/// the class-wise downsampler's label groups, bench/RESULTS.md).
 inline void groupByKey(const std::vector<std::uint32_t> &key,
                        std::size_t num_keys,
                        std::vector<std::uint32_t> &start,
-                       std::vector<std::uint32_t> &fill,
+                       std::vector<std::uint32_t> &counts,
                        std::vector<std::uint32_t> &members) {
-    start.assign(num_keys + 1, 0);
-    for (const std::uint32_t k : key) ++start[k + 1];
-    for (std::size_t k = 1; k < start.size(); ++k) start[k] += start[k - 1];
-    fill.assign(start.begin(), start.end() - 1);
     members.resize(key.size());
-    for (std::size_t i = 0; i < key.size(); ++i) {
-        members[fill[key[i]]++] = static_cast<std::uint32_t>(i);
-    }
+    stableScatter(
+        key.size(), num_keys, [&](std::size_t i) { return key[i]; },
+        [&](std::size_t i, std::uint32_t at) { members[at] = static_cast<std::uint32_t>(i); },
+        start, counts);
 }
 
 }  // namespace sage_icp::detail

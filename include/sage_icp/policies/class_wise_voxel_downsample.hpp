@@ -12,6 +12,7 @@
 // the groups are very unequal (road and unlabeled dominate).
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -19,6 +20,7 @@
 
 #include "sage_icp/detail/first_point_per_voxel.hpp"
 #include "sage_icp/detail/group_by_key.hpp"
+#include "sage_icp/detail/parallel.hpp"
 #include "sage_icp/detail/setting_check.hpp"
 #include "sage_icp/labelled_cloud.hpp"
 #include "sage_icp/policies/downsampled.hpp"
@@ -74,11 +76,24 @@ class ClassWiseVoxelDownsample {
         // frame allocates nothing once they have their sizes.
         if (scratch_.size() != num_groups) scratch_.assign(num_groups, {});
         group_of_.resize(in.size());
-        for (std::size_t i = 0; i < in.size(); ++i) {
-            group_of_[i] =
-                static_cast<std::uint32_t>(checkedGroup(labels, in.labels[i], num_groups));
+        constexpr std::size_t kBlock = 8192;
+        const std::size_t blocks = (in.size() + kBlock - 1) / kBlock;
+        invalid_.assign(blocks, 0);
+        detail::parallelFor(blocks, threads, [&](std::size_t b) {
+            bool invalid = false;
+            for (std::size_t i = b * kBlock, end = std::min(in.size(), i + kBlock); i < end; ++i) {
+                const int g = labels.group(in.labels[i]);
+                invalid |= g < 0 || static_cast<std::size_t>(g) >= num_groups;
+                group_of_[i] = static_cast<std::uint32_t>(g);
+            }
+            invalid_[b] = invalid;
+        });
+        for (std::size_t b = 0; b < blocks; ++b) {  // the first invalid label, outside the threads
+            for (std::size_t i = b * kBlock; invalid_[b] && i < in.size(); ++i) {
+                checkedGroup(labels, in.labels[i], num_groups);
+            }
         }
-        detail::groupByKey(group_of_, num_groups, begin_, fill_, order_);
+        detail::groupByKey(group_of_, num_groups, begin_, counts_, order_);
         out.clear();
         for (std::size_t g = 0; g < num_groups; ++g) {
             const double size = setting_.voxel_sizes.empty() ? voxel_size : setting_.voxel_sizes[g];
@@ -104,9 +119,10 @@ class ClassWiseVoxelDownsample {
     }
 
     Setting setting_;
-    std::vector<std::uint32_t> group_of_;      ///< per input point
-    std::vector<std::uint32_t> begin_, fill_;  ///< group g's indices: [begin_[g], begin_[g + 1])
-    std::vector<std::uint32_t> order_;         ///< indices into the input, grouped by group_of_
+    std::vector<std::uint32_t> group_of_;        ///< per input point
+    std::vector<std::uint32_t> begin_, counts_;  ///< group g's indices: [begin_[g], begin_[g + 1])
+    std::vector<std::uint8_t> invalid_;          ///< per block of 8192 points: a label outside
+    std::vector<std::uint32_t> order_;           ///< indices into the input, grouped by group_of_
     std::vector<detail::FirstPointScratch> scratch_;  ///< per group
 };
 
