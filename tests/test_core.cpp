@@ -5,11 +5,15 @@
 #include <cmath>
 #include <random>
 #include <set>
+#include <stdexcept>
+#include <string>
 #include <tuple>
+#include <vector>
 
 #include <Eigen/Eigenvalues>
 
 #include "sage_icp/adaptive_threshold.hpp"
+#include "sage_icp/detail/parallel.hpp"
 #include "sage_icp/detail/spatial_order.hpp"
 #include "sage_icp/detail/symmetric_eigen.hpp"
 #include "sage_icp/policies/ignore_labels.hpp"
@@ -117,6 +121,24 @@ TEST_CASE("symmetricEigen decomposes symmetric matrices of every shape and size"
     CHECK(eig.values(0) == Approx(1.0));
     CHECK(eig.values(1) == Approx(3.0));
     CHECK(eig.values(2) == Approx(3.0));
+}
+
+TEST_CASE("parallelFor rethrows the exception of the lowest index, for any threads", "[core]") {
+    for (const int threads : {1, 2, 4}) {
+        std::vector<int> ran(200, 0);
+        const auto body = [&](std::size_t i) {
+            ran[i] = 1;
+            if (i == 37 || i == 150) throw std::runtime_error(std::to_string(i));
+        };
+        INFO("threads " << threads);
+        try {
+            sage_icp::detail::parallelFor(ran.size(), threads, body);
+            FAIL("no exception");
+        } catch (const std::runtime_error &e) {
+            CHECK(std::string(e.what()) == "37");
+        }
+        CHECK(std::count(ran.begin(), ran.begin() + 38, 1) == 38);  // every index up to it ran
+    }
 }
 
 TEST_CASE("voxel indices floor toward negative infinity", "[voxel]") {

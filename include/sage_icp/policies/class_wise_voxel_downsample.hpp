@@ -94,13 +94,21 @@ class ClassWiseVoxelDownsample {
             }
         }
         detail::groupByKey(group_of_, num_groups, begin_, counts_, order_);
-        out.clear();
-        for (std::size_t g = 0; g < num_groups; ++g) {
+        // The groups' grids in parallel, each on one thread (most groups are too small to split),
+        // joined in group order.
+        grouped_.resize(num_groups);
+        detail::parallelFor(num_groups, threads, [&](std::size_t g) {
             const double size = setting_.voxel_sizes.empty() ? voxel_size : setting_.voxel_sizes[g];
             const std::size_t count = begin_[g + 1] - begin_[g];
-            if (count == 0) continue;
+            grouped_[g].clear();
+            if (count == 0) return;
             detail::firstPointPerVoxel(in, order_.data() + begin_[g], count, scale * size,
-                                       scratch_[g], out, threads);
+                                       scratch_[g], grouped_[g]);
+        });
+        out.clear();
+        for (const LabelledCloud &group : grouped_) {
+            out.points.insert(out.points.end(), group.points.begin(), group.points.end());
+            out.labels.insert(out.labels.end(), group.labels.begin(), group.labels.end());
         }
     }
 
@@ -124,6 +132,7 @@ class ClassWiseVoxelDownsample {
     std::vector<std::uint8_t> invalid_;          ///< per block of 8192 points: a label outside
     std::vector<std::uint32_t> order_;           ///< indices into the input, grouped by group_of_
     std::vector<detail::FirstPointScratch> scratch_;  ///< per group
+    std::vector<LabelledCloud> grouped_;              ///< per group, its downsampled points
 };
 
 }  // namespace sage_icp
