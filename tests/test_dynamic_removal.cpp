@@ -5,6 +5,7 @@
 #include <map>
 #include <random>
 
+#include "sage_icp/detail/near_cells.hpp"
 #include "sage_icp/sage_icp.hpp"
 #include "semantic_kitti_ids.hpp"
 
@@ -12,6 +13,7 @@ using sage_icp::DynamicRemovalSetting;
 using sage_icp::Label;
 using sage_icp::LabelledCloud;
 using sage_icp::SemanticKittiLabels;
+using sage_icp::Voxel;
 
 using namespace sage_icp::test::semantic_kitti_ids;
 
@@ -84,6 +86,49 @@ std::vector<std::size_t> membersOf(const LabelledCloud &c, std::size_t first, do
 }
 
 }  // namespace
+
+TEST_CASE("NearCells holds exactly the 27 cells around each point's cell", "[rdi]") {
+    // Bit rows that end inside a word and exactly at one (64 cells), one point, points far apart
+    // (the hash-set fallback), negative coordinates; every cell of the box and beyond it asked.
+    std::mt19937_64 rng(11);
+    const auto u = [&rng] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+    sage_icp::detail::NearCells near;  // reused, as RDI reuses it
+    for (int round = 0; round < 24; ++round) {
+        const double cell = round % 3 == 0 ? 0.5 : round % 3 == 1 ? 2.0 : 1.0;
+        const double extent = round % 4 == 0 ? 64.0 * cell - 2.5 * cell : 40.0 * u() + 0.1;
+        const int n = round == 5 ? 1 : 1 + static_cast<int>(rng() % 200);
+        std::vector<Eigen::Vector3d> points;
+        for (int i = 0; i < n; ++i) {
+            points.emplace_back(extent * (2 * u() - 1), extent * u() - 3.0, 4 * u() - 2);
+        }
+        if (round == 7) points.emplace_back(1.0e6 * cell, 0.0, 0.0);  // a box too large for bits
+        near.rebuild(points, cell);
+        sage_icp::detail::CellSet cells, expected;
+        for (const auto &p : points) cells.insert(sage_icp::toVoxel(p, cell));
+        sage_icp::detail::withNeighbours(cells, expected);
+        Eigen::Vector3i lo = Eigen::Vector3i::Constant(1 << 30), hi = -lo;
+        for (const auto &c : expected) {
+            lo = lo.cwiseMin(c);
+            hi = hi.cwiseMax(c);
+            REQUIRE(near.contains(c));
+        }
+        if (round == 7) hi = (lo.array() + 70).min(hi.array()).matrix();  // the points' corner
+        std::size_t asked = 0;
+        for (int x = lo.x() - 2; x <= hi.x() + 2; ++x) {
+            for (int y = lo.y() - 2; y <= hi.y() + 2; ++y) {
+                for (int z = lo.z() - 2; z <= hi.z() + 2; ++z) {
+                    const Voxel c(x, y, z);
+                    INFO("round " << round << " cell " << x << " " << y << " " << z);
+                    REQUIRE(near.contains(c) == (expected.count(c) != 0));
+                    ++asked;
+                }
+            }
+        }
+        CHECK(asked > expected.size());
+    }
+    near.rebuild({}, 1.0);
+    CHECK_FALSE(near.contains(Voxel(0, 0, 0)));
+}
 
 TEST_CASE("Euclidean clustering equals brute-force connected components", "[rdi]") {
     std::mt19937_64 rng(3);

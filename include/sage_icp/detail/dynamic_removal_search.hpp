@@ -27,56 +27,12 @@
 #include <vector>
 
 #include "sage_icp/detail/cell_index.hpp"
+#include "sage_icp/detail/near_cells.hpp"
 #include "sage_icp/detail/parallel.hpp"
 #include "sage_icp/labelled_cloud.hpp"
 #include "sage_icp/voxel.hpp"
 
 namespace sage_icp::detail {
-
-/// The (x, y) columns of a cell set, as a bitmap over their bounding box: most of a scan lies in
-/// columns without a vehicle cell, and a bit test rejects those points before a hash lookup. Too
-/// large a box (far-apart cells without a range bound) keeps no bitmap and rejects nothing.
-class CellColumns {
-  public:
-    void rebuild(const CellSet &cells) {
-        all_ = false;
-        width_ = height_ = 0;
-        if (cells.empty()) return;
-        std::int64_t x0 = std::numeric_limits<int>::max(), y0 = x0, x1 = -x0 - 1, y1 = x1;
-        for (const Voxel &c : cells) {
-            x0 = std::min<std::int64_t>(x0, c.x());
-            x1 = std::max<std::int64_t>(x1, c.x());
-            y0 = std::min<std::int64_t>(y0, c.y());
-            y1 = std::max<std::int64_t>(y1, c.y());
-        }
-        const std::int64_t w = x1 - x0 + 1, h = y1 - y0 + 1;
-        if (w * h > kMaxColumns) {
-            all_ = true;
-            return;
-        }
-        x0_ = x0;
-        y0_ = y0;
-        width_ = w;
-        height_ = h;
-        bits_.assign(static_cast<std::size_t>(w * h), false);
-        for (const Voxel &c : cells) bits_[index(c.x(), c.y())] = true;
-    }
-    /// False when no cell of the set has column (x, y).
-    bool mayHold(int x, int y) const {
-        if (all_) return true;
-        if (x < x0_ || y < y0_ || x - x0_ >= width_ || y - y0_ >= height_) return false;
-        return bits_[index(x, y)];
-    }
-
-  private:
-    static constexpr std::int64_t kMaxColumns = std::int64_t{1} << 24;  // 2 MiB of bits
-    std::size_t index(std::int64_t x, std::int64_t y) const {
-        return static_cast<std::size_t>((y - y0_) * width_ + (x - x0_));
-    }
-    bool all_ = false;
-    std::int64_t x0_ = 0, y0_ = 0, width_ = 0, height_ = 0;  // width_ 0: an empty set, no column
-    std::vector<bool> bits_;
-};
 
 /// nanoflann adaptor over a point vector, and the k-d tree RDI searches (bench_dynamic_removal
 /// times its build).
@@ -247,21 +203,14 @@ class StaticPoints {
     /// The cells around `vehicle_points`, and empty blocks for n input points.
     void prepare(const std::vector<Eigen::Vector3d> &vehicle_points, double radius, std::size_t n) {
         radius_ = radius;
-        vehicle_cells_.clear();
-        for (const auto &p : vehicle_points) vehicle_cells_.insert(toVoxel(p, radius));
-        withNeighbours(vehicle_cells_, near_cells_);
-        columns_.rebuild(near_cells_);
+        near_cells_.rebuild(vehicle_points, radius);
         blocks_.resize((n + kBlock - 1) / kBlock);
         for (Gathered &g : blocks_) {
             g.points.clear();
             g.landmark.clear();
         }
     }
-    bool takes(const Eigen::Vector3d &p) const {
-        const int x = floorToInt(p.x() / radius_), y = floorToInt(p.y() / radius_);
-        return columns_.mayHold(x, y) &&
-               near_cells_.count(Voxel(x, y, floorToInt(p.z() / radius_))) != 0;
-    }
+    bool takes(const Eigen::Vector3d &p) const { return near_cells_.contains(toVoxel(p, radius_)); }
     /// The blocks joined in order: the same points for any number of threads.
     void join() {
         points_.clear();
@@ -305,8 +254,7 @@ class StaticPoints {
         }
     };
     std::vector<Gathered> blocks_;  ///< per parallel block, kept for the next gather
-    CellSet vehicle_cells_, near_cells_;
-    CellColumns columns_;
+    NearCells near_cells_;
 };
 
 class StaticNeighbourhood {
