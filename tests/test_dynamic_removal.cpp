@@ -135,28 +135,32 @@ TEST_CASE("Euclidean clustering equals brute-force connected components", "[rdi]
     const auto u = [&rng] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
     for (double tolerance : {0.3, 0.5, 1.0}) {
         std::vector<Eigen::Vector3d> pts;
-        for (int blob = 0; blob < 30; ++blob) {
-            const Eigen::Vector3d c(20 * u(), 20 * u(), 2 * u());
+        for (int blob = 0; blob < 120; ++blob) {  // more cells than one parallel block
+            const Eigen::Vector3d c(40 * u(), 40 * u(), 2 * u());
             const int n = 1 + static_cast<int>(rng() % 60);
             for (int i = 0; i < n; ++i) pts.push_back(c + Eigen::Vector3d(u(), u(), u()) * 1.5);
         }
-        const auto clusters = sage_icp::detail::euclideanClusters(pts, tolerance);
         sage_icp::detail::UnionFind sets(pts.size());
         for (std::uint32_t i = 0; i < pts.size(); ++i) {
             for (std::uint32_t j = i + 1; j < pts.size(); ++j) {
                 if ((pts[i] - pts[j]).norm() < tolerance) sets.unite(i, j);
             }
         }
-        std::map<std::uint32_t, std::uint32_t> id_of_root;
-        std::vector<std::size_t> size;
-        for (std::uint32_t i = 0; i < pts.size(); ++i) {
-            const auto [it, inserted] =
-                id_of_root.insert({sets.find(i), static_cast<std::uint32_t>(id_of_root.size())});
-            if (inserted) size.push_back(0);
-            ++size[it->second];
-            REQUIRE(clusters.id[i] == it->second);
+        for (const int threads : {1, 2, 4}) {  // the cells linked in parallel: the same clusters
+            INFO("tolerance " << tolerance << ", threads " << threads);
+            const auto clusters = sage_icp::detail::euclideanClusters(pts, tolerance, threads);
+            std::map<std::uint32_t, std::uint32_t> id_of_root;
+            std::vector<std::size_t> size;
+            for (std::uint32_t i = 0; i < pts.size(); ++i) {
+                const auto [it, inserted] = id_of_root.insert(
+                    {sets.find(i), static_cast<std::uint32_t>(id_of_root.size())});
+                if (inserted) size.push_back(0);
+                ++size[it->second];
+                REQUIRE(clusters.id[i] == it->second);
+            }
+            CHECK(clusters.size == size);
+            CHECK(size.size() > 10);  // many clusters, not one
         }
-        CHECK(clusters.size == size);
     }
 }
 

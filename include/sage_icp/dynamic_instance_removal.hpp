@@ -154,7 +154,7 @@ DynamicRemovalResult detectDynamicInstances(const LabelledCloud &cloud,
     if (vehicle.empty()) return result;
 
     const detail::Clusters clusters =
-        detail::euclideanClusters(vehicle_points, setting.cluster_tolerance);
+        detail::euclideanClusters(vehicle_points, setting.cluster_tolerance, num_threads);
     const auto min_size = static_cast<std::size_t>(setting.min_cluster_size);
     // Members of each cluster, in input order.
     std::vector<std::vector<Eigen::Vector3d>> members(clusters.count());
