@@ -153,8 +153,8 @@ DynamicRemovalResult detectDynamicInstances(const LabelledCloud &cloud,
     result.vehicle_points = vehicle.size();
     if (vehicle.empty()) return result;
 
-    const detail::Clusters clusters =
-        detail::euclideanClusters(vehicle_points, setting.cluster_tolerance, num_threads);
+    const detail::Clusters clusters = detail::euclideanClusters(
+        vehicle_points, setting.cluster_tolerance, num_threads, kept.clusters);
     const auto min_size = static_cast<std::size_t>(setting.min_cluster_size);
     // Members of each cluster, in input order.
     std::vector<std::vector<Eigen::Vector3d>> members(clusters.count());
@@ -262,7 +262,8 @@ DynamicRemovalResult detectDynamicInstances(const LabelledCloud &cloud,
     }
 
     if (setting.motion_check && previous != nullptr && !previous->points.empty()) {
-        const detail::PreviousScanNeighbourhood before(previous->points, setting.motion_gate);
+        const detail::PreviousScanNeighbourhood before(previous->points, setting.motion_gate,
+                                                       kept.previous);
         detail::parallelFor(clusters.count(), num_threads, [&](std::size_t c) {
             if (members[c].empty() || decided[c].parked) return;
             std::vector<Eigen::Vector3d> moved;

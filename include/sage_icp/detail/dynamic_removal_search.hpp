@@ -340,7 +340,8 @@ class StaticNeighbourhood {
         }
         std::fill(num_static.begin(), num_static.end(), 0);
         std::fill(num_landmark.begin(), num_landmark.end(), 0);
-        const CellIndex instances(queries, radius);
+        CellIndex &instances = instances_;
+        instances.rebuild(queries, radius);
         const double radius2 = radius * radius;
         const std::vector<Eigen::Vector3d> &points = gathered_.points();
         const std::vector<std::uint8_t> &landmark = gathered_.landmark();
@@ -439,6 +440,9 @@ class StaticNeighbourhood {
     PointVectorAdaptor adaptor_;
     std::unique_ptr<PointVectorTree> tree_;  ///< with_multiplicity only
     CellIndex grid_;                         ///< otherwise
+    /// countUnique's index of its queries, kept only for its storage (countUnique is not called
+    /// from two threads at once).
+    mutable CellIndex instances_;
     bool has_grid_ = false;
 };
 
@@ -447,6 +451,7 @@ class StaticNeighbourhood {
 struct DynamicRemovalBuffers {
     StaticPoints around_all;  ///< at the widest radius, around every instance
     StaticNeighbourhood near, wide;
+    CellIndex clusters, previous;  ///< the vehicle points' grids: clustering, the motion check
 };
 
 /// The points of `instance` within `depth` [m] of each end of its horizontal principal axis (the
@@ -485,9 +490,14 @@ inline std::array<std::vector<Eigen::Vector3d>, 2> endsOf(
 /// its queries took (bench/RESULTS.md, issue 15: the motion check's grid).
 class PreviousScanNeighbourhood {
   public:
-    /// `previous` (kept by reference: it must outlive this) in the queries' coordinates.
-    PreviousScanNeighbourhood(const std::vector<Eigen::Vector3d> &previous, double radius)
-        : radius2_(radius * radius), previous_(previous), grid_(previous, radius) {}
+    /// `previous` (kept by reference: it must outlive this) in the queries' coordinates;
+    /// `grid` lends its storage (also kept by reference).
+    PreviousScanNeighbourhood(const std::vector<Eigen::Vector3d> &previous,
+                              double radius,
+                              CellIndex &grid)
+        : radius2_(radius * radius), previous_(previous), grid_(grid) {
+        grid.rebuild(previous, radius);
+    }
 
     /// The fraction of `queries` with a point within the radius (0 for no queries).
     double support(const std::vector<Eigen::Vector3d> &queries) const {
@@ -508,7 +518,7 @@ class PreviousScanNeighbourhood {
   private:
     double radius2_;
     const std::vector<Eigen::Vector3d> &previous_;
-    CellIndex grid_;
+    const CellIndex &grid_;
 };
 
 }  // namespace sage_icp::detail

@@ -85,9 +85,11 @@ struct Clusters {
     std::size_t count() const { return size.size(); }
 };
 
+/// The clusters of `points`; `grid` lends its storage (a sequence of calls then reuses it).
 inline Clusters euclideanClusters(const std::vector<Eigen::Vector3d> &points,
                                   double tolerance,
-                                  int threads = 1) {
+                                  int threads,
+                                  CellIndex &grid) {
     Clusters out;
     const std::size_t n = points.size();
     out.id.resize(n);
@@ -95,7 +97,7 @@ inline Clusters euclideanClusters(const std::vector<Eigen::Vector3d> &points,
     const double s = tolerance / std::sqrt(3.0);
     const double tol2 = tolerance * tolerance;
 
-    const CellIndex grid(points, s);
+    grid.rebuild(points, s);
     const std::size_t num_cells = grid.numCells();
 
     // Neighbour offsets (each unordered pair once) whose closest approach can be below tolerance.
@@ -145,6 +147,13 @@ inline Clusters euclideanClusters(const std::vector<Eigen::Vector3d> &points,
         ++out.size[out.id[i]];
     }
     return out;
+}
+
+inline Clusters euclideanClusters(const std::vector<Eigen::Vector3d> &points,
+                                  double tolerance,
+                                  int threads = 1) {
+    CellIndex grid;
+    return euclideanClusters(points, tolerance, threads, grid);
 }
 
 }  // namespace sage_icp::detail
