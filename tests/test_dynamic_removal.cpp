@@ -402,6 +402,11 @@ TEST_CASE("RDI as a pipeline stage: on for sage, off for kiss and sage-no-rdi", 
     LabelledCloud as_read;
     for (const auto &p : scan)
         as_read.push_back(Eigen::Vector3d(p.x, p.y, p.z), static_cast<Label>(p.label));
+    // sage votes the labels first (label_vote.hpp): RDI sees the voted labels.
+    sage_icp::detail::LabelVoteScratch vote_scratch;
+    sage_icp::voteLabels(
+        as_read, SemanticKittiLabels(),
+        sage_icp::presetConfig<sage_icp::SageICP<P>>("sage", {}).pipeline.label_vote, vote_scratch);
     const auto direct =
         sage_icp::detectDynamicInstances(as_read, SemanticKittiLabels(), DynamicRemovalSetting());
     REQUIRE(direct.removed_points > 0);

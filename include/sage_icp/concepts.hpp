@@ -6,6 +6,9 @@
 // voxel_hash_map.hpp (MapPolicy).
 //
 // Optional capabilities are declared by the policy, not guessed from its signatures:
+//   LabelPolicy        static constexpr bool declares_vote_groups = true;
+//                      int voteGroup(Label) const: the group a label votes with in the label
+//                      vote (label_vote.hpp), in [0, numGroups()); undeclared: group()
 //   DownsamplePolicy   static constexpr bool takes_threads = true;
 //                      apply(...) takes a trailing `int threads`
 //   AssociationPolicy  static constexpr bool reports_reuse_radius = true;
@@ -53,6 +56,10 @@ using ClassProperties = decltype(std::declval<const L &>().isDynamic(Label{}),
                                  std::declval<const L &>().isLandmark(Label{}),
                                  std::declval<const L &>().isOrdinary(Label{}),
                                  std::declval<const L &>().isCritical(Label{}));
+template <class L>
+using VoteGroupsDeclared = decltype(L::declares_vote_groups);
+template <class L>
+using VoteGroupOf = decltype(int{std::declval<const L &>().voteGroup(Label{})});
 
 // DynamicPolicy
 template <class R>
@@ -113,6 +120,11 @@ using MapQueries = decltype(std::declval<const M &>().empty(),
                             std::declval<const M &>().points(),
                             std::declval<M &>().clear());
 
+template <class L>
+constexpr bool declaresVoteGroups() {
+    if constexpr (kDetected<VoteGroupsDeclared, L>) return L::declares_vote_groups;
+    return false;
+}
 template <class D>
 constexpr bool takesThreads() {
     if constexpr (kDetected<TakesThreadsDeclared, D>) return D::takes_threads;
@@ -126,6 +138,9 @@ constexpr bool reportsReuseRadius() {
 
 }  // namespace detail
 
+/// The LabelPolicy declares `declares_vote_groups = true`.
+template <class L>
+inline constexpr bool kDeclaresVoteGroups = detail::declaresVoteGroups<L>();
 /// The DownsamplePolicy declares `takes_threads = true`.
 template <class D>
 inline constexpr bool kTakesThreads = detail::takesThreads<D>();
@@ -149,6 +164,11 @@ constexpr bool checkLabelPolicy() {
     static_assert(kDetected<ClassProperties, L>,
                   "LabelPolicy: needs `bool isDynamic(Label) const`, isLandmark, isOrdinary and "
                   "isCritical");
+    if constexpr (kDeclaresVoteGroups<L>) {
+        static_assert(kDetected<VoteGroupOf, L>,
+                      "LabelPolicy declares declares_vote_groups but has no `int voteGroup(Label) "
+                      "const`");
+    }
     return true;
 }
 

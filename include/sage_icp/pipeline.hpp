@@ -2,7 +2,8 @@
 // is KISS-ICP; each semantic policy can be swapped in alone (see kiss_icp.hpp and presets). The
 // default composition, SageICP<PointT>, is the full SAGE-ICP with Table I's KITTI odometry values.
 //
-// Per frame: preprocess (labels via the LabelPolicy) -> dynamic removal (DynamicPolicy; RDI in
+// Per frame: preprocess (labels via the LabelPolicy, then their vote per voxel where it is on:
+// label_vote.hpp) -> dynamic removal (DynamicPolicy; RDI in
 // SAGE-ICP) -> downsample (0.5 and 1.5 scale) -> register -> map update.
 //
 // This header needs only the policy concepts and the core stages; it declares the default
@@ -27,6 +28,7 @@
 #include "sage_icp/detail/setting_check.hpp"
 #include "sage_icp/detail/spatial_order.hpp"
 #include "sage_icp/dynamic_removal_result.hpp"
+#include "sage_icp/label_vote.hpp"
 #include "sage_icp/labelled_cloud.hpp"
 #include "sage_icp/preprocessing.hpp"
 #include "sage_icp/registration.hpp"
@@ -45,6 +47,7 @@ class AdaptiveVoxelMap;
 /// std::invalid_argument naming its header, the setting and the value.
 struct PipelineSetting {
     PreprocessSetting preprocess;
+    LabelVoteSetting label_vote;  ///< after preprocessing; only where the LabelPolicy reads labels
     /// v [m], finite, >= 0; 0: max_range / 100 (KISS-ICP's derived default). max_range / v must
     /// stay below 2^30 (voxel indices are int).
     double voxel_size = 0.0;
@@ -60,12 +63,17 @@ struct PipelineSetting {
     /// Throws std::invalid_argument naming the first invalid setting.
     void validate() const {
         preprocess.validate();
+        label_vote.validate();
         const detail::SettingCheck check("pipeline.hpp");
         check.nonNegative("voxel_size", voxel_size, "max_range / 100");
         if (voxel_size == 0.0) {
             check.inheritedPositive("voxel_size", "max_range / 100", voxelSize());
         }
         check.indexable("voxel_size", voxelSize(), voxelSize(), preprocess.max_range);
+        if (label_vote.enabled()) {
+            check.indexable("label_vote.voxel_size", label_vote.voxel_size, label_vote.voxel_size,
+                            preprocess.max_range);
+        }
         threshold.validate();
         registration.validate();
         alignment.validate();
@@ -189,6 +197,10 @@ class SageICP {
         LabelledCloud &source = buffers_.source;
         preprocess(points, n, labels, times, last_delta_, config_.pipeline.preprocess, labels_,
                    result.preprocess, cloud, buffers_.preprocess, threads_);
+        if constexpr (LabelPolicy::uses_labels) {
+            result.preprocess.label_voted = voteLabels(cloud, labels_, config_.pipeline.label_vote,
+                                                       buffers_.label_vote, threads_);
+        }
         const auto t1 = Clock::now();
         dynamic_.apply(cloud, labels_, last_delta_, threads_, result.dynamic);
         const auto t1b = Clock::now();
@@ -306,6 +318,7 @@ class SageICP {
         LabelledCloud scratch;
         std::vector<std::pair<std::uint64_t, std::uint32_t>> order;
         detail::PreprocessBuffers preprocess;
+        detail::LabelVoteScratch label_vote;
         std::vector<detail::AlignmentSample> alignment;
     };
 

@@ -49,6 +49,8 @@ struct PreprocessStats {
     std::size_t out_of_range = 0;   ///< outside (min_range, max_range)
     std::size_t label_dropped = 0;  ///< removed by the LabelPolicy (kDropPoint)
     std::size_t kept = 0;
+    /// Not a removal: points whose label the pipeline's vote changed afterwards (label_vote.hpp).
+    std::size_t label_voted = 0;
     bool deskewed = false;
 };
 

@@ -8,8 +8,9 @@
 // Table I of the paper lives in one place: the semantic policies' default settings are its KITTI
 // odometry row (a default-constructed SageICP<PointT> is the paper's pipeline), and
 // kittiOdometryParameters() reads them from there. `sage`, this project's default, departs from it
-// in three places (issue 14; measured: bench/RESULTS.md, 'Measurements behind design choices' and
-// 'Issue 14: RDI's default on the tune set'):
+// in four places (issues 14 and 15; measured: bench/RESULTS.md, 'Measurements behind design
+// choices', 'Issue 14: RDI's default on the tune set' and 'Issue 15: a vote of label groups per
+// voxel'):
 //  - S_road = 2.0 instead of 0.6. Class-wise downsampling kept road on a 0.9 m source grid, a
 //    larger share of the source points than one grid gives; the ground rings' point-to-point
 //    matches then pull the registration toward zero motion along travel (the along-travel bias
@@ -23,6 +24,10 @@
 //    the sensor is the road, not its parking strip; the check keeps a car the previous scan shows
 //    standing still. On the tune set it gave the best worst case (0.98 x kiss with ground-truth
 //    labels, 1.11 with 20 % noise; RDI off: 0.99 / 1.16, the paper's rule: 1.01 / 1.11).
+//  - the labels are voted per 1 m voxel before RDI (label_vote.hpp, an extension): a label group
+//    with less than a fifth of its voxel's labelled points takes the majority's label. With 20 %
+//    uniformly wrong labels a frame takes half the time (fewer scattered points for RDI to
+//    cluster and for class-wise downsampling to keep); clean labels barely change.
 // Each ablation (sage-no-*) changes exactly one module of `sage`. Every semantic composition uses
 // SemanticKittiLabels; PresetOptions says what the data needs.
 #pragma once
@@ -88,6 +93,9 @@ struct SemanticParameters {
     bool rdi_motion_check = false;
     double rdi_motion_gate = 0.2;
     double rdi_min_support = 0.9;
+    /// Not in the paper: the label vote (label_vote.hpp), its voxel [m] (0: none) and share.
+    double label_vote_voxel = 0.0;
+    double label_vote_min_share = 0.2;
     /// Not in the paper: source classes registered point-to-plane (compositions with
     /// PointToPlane<SemanticNearestNeighbor>).
     std::vector<Label> plane_classes = {40, 44, 48, 49};
@@ -120,7 +128,7 @@ inline SemanticParameters kitti360Parameters() {
     return p;
 }
 
-/// This project's default (`sage`): the KITTI odometry row with the three departures of the header
+/// This project's default (`sage`): the KITTI odometry row with the four departures of the header
 /// comment.
 inline SemanticParameters robustParameters() {
     SemanticParameters p = kittiOdometryParameters();
@@ -130,6 +138,7 @@ inline SemanticParameters robustParameters() {
     p.map_min_spacing = true;
     p.map_semantic_spacing = true;
     p.rdi_motion_check = true;
+    p.label_vote_voxel = 1.0;
     return p;
 }
 
@@ -150,6 +159,8 @@ typename Pipeline::Config semanticConfig(const PresetOptions &options,
                                          const SemanticParameters &params) {
     typename Pipeline::Config c;
     c.pipeline = pipelineSetting(options);
+    c.pipeline.label_vote.voxel_size = params.label_vote_voxel;
+    c.pipeline.label_vote.min_share = params.label_vote_min_share;
     using Config = typename Pipeline::Config;
     if constexpr (std::is_same_v<decltype(Config::dynamic_removal), DynamicRemovalSetting>) {
         c.dynamic_removal.theta0 = params.theta0;

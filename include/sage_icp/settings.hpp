@@ -21,7 +21,8 @@
 //   registration.anderson_memory          pipeline.registration.anderson_memory    integer >= 0
 // and one section per module, present only in the compositions that have the module:
 //   labels.*             SemanticKittiLabels::Setting (label_range, drop_moving; unassigned:
-//                        drop | unlabeled)
+//                        drop | unlabeled), and the pipeline's label vote (vote_voxel_size,
+//                        vote_min_share: pipeline.label_vote, label_vote.hpp)
 //   downsampling.voxel_size.<group>
 //                        ClassWiseVoxelDownsample::Setting::voxel_sizes, one key per
 //                        SemanticKittiLabels group (road plant object vehicle building unlabeled)
@@ -179,6 +180,10 @@ inline const SettingInfo kSettingTable[] = {
     {"labels.unassigned", SettingBound::kNone,
      "person, riders, outlier: drop (removed) or unlabeled (kept as unlabeled geometry)",
      SettingKind::kName},
+    {"labels.vote_voxel_size", SettingBound::kNonNegative,
+     "voxel of the label vote [m]; 0: no vote (label_vote.hpp)"},
+    {"labels.vote_min_share", SettingBound::kUnitIntervalOpenLow,
+     "a label group below this share of its voxel's labelled points takes the majority's"},
     {"downsampling.voxel_size.road", SettingBound::kPositive, "S_road [m], Table I"},
     {"downsampling.voxel_size.plant", SettingBound::kPositive, "S_plant [m]"},
     {"downsampling.voxel_size.object", SettingBound::kPositive, "S_object [m]"},
@@ -323,10 +328,14 @@ void forEachSetting(Config &c, F &&f) {
         at("labels.label_range", &c.labels.label_range);
         at("labels.drop_moving", &c.labels.drop_moving);
         at("labels.unassigned", &c.labels.unassigned);
+        at("labels.vote_voxel_size", &p.label_vote.voxel_size);
+        at("labels.vote_min_share", &p.label_vote.min_share);
     } else {
         at("labels.label_range", absent<double>());
         at("labels.drop_moving", absent<bool>());
         at("labels.unassigned", absent<detail::AbsentName>());
+        at("labels.vote_voxel_size", absent<double>());
+        at("labels.vote_min_share", absent<double>());
     }
     for (std::size_t g = 0; g < std::size(detail::kGroupKeys); ++g) {
         const std::string key = std::string("downsampling.voxel_size.") + detail::kGroupKeys[g];

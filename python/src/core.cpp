@@ -468,6 +468,7 @@ void bindResults(py::module_ &m) {
         .def_readonly("out_of_range", &PreprocessStats::out_of_range)
         .def_readonly("label_dropped", &PreprocessStats::label_dropped)
         .def_readonly("kept", &PreprocessStats::kept)
+        .def_readonly("label_voted", &PreprocessStats::label_voted)
         .def_readonly("deskewed", &PreprocessStats::deskewed)
         .def("__repr__", [](const PreprocessStats &s) {
             return "PreprocessStats(input=" + std::to_string(s.input) +
@@ -475,6 +476,7 @@ void bindResults(py::module_ &m) {
                    ", out_of_range=" + std::to_string(s.out_of_range) +
                    ", label_dropped=" + std::to_string(s.label_dropped) +
                    ", kept=" + std::to_string(s.kept) +
+                   ", label_voted=" + std::to_string(s.label_voted) +
                    ", deskewed=" + (s.deskewed ? "True" : "False") + ")";
         });
 

@@ -7,6 +7,7 @@
 //   Label classify(std::uint32_t raw, double range) const;  // kDropPoint removes the point
 //   int group(Label) const;  int numGroups() const;   // downsampling groups
 //   bool isDynamic(Label), isLandmark(Label), isOrdinary(Label), isCritical(Label) const;
+// and, optionally (declared: concepts.hpp), `int voteGroup(Label) const` for the label vote.
 #pragma once
 
 #include <cstdint>

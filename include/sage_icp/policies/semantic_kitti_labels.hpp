@@ -29,6 +29,7 @@
 //   critical    every other non-zero class that survives classify()
 //   dynamic     (RDI's C_d) the vehicle group
 //   landmark    (where parked vehicles stand, RDI's P_ic) 44 parking, 48 sidewalk
+//   vote group  (label_vote.hpp) the group, but 60 lane-marking votes with kRoad
 #pragma once
 
 #include <array>
@@ -83,6 +84,10 @@ class SemanticKittiLabels {
 
     int group(Label l) const { return l < kTableSize ? int{table()[l].group} : int{kUnlabeled}; }
     int numGroups() const { return kNumGroups; }
+    /// The label vote's groups (label_vote.hpp): Table I's, but a lane marking votes with the road
+    /// it is painted on.
+    static constexpr bool declares_vote_groups = true;
+    int voteGroup(Label l) const { return l == 60 ? int{kRoad} : group(l); }
     bool isDynamic(Label l) const { return has(l, kDynamicFlag); }
     bool isLandmark(Label l) const { return has(l, kLandmarkFlag); }
     bool isOrdinary(Label l) const { return has(l, kOrdinaryFlag); }
