@@ -9,14 +9,15 @@
 // `sage` registered twice the ground-truth run's points (bench/RESULTS.md, 'Issue 15: a vote of
 // label groups per voxel'). A real object in a voxel (a pole beside the road, a car's side)
 // usually holds more than a fifth of its points, so the vote leaves it alone; with ground-truth
-// labels it changes about 0.2 % of the points.
+// labels it changes about 0.6 % of the points.
 //
 // Unlabeled points (0) make no claim: they neither vote nor change. The groups are the
 // LabelPolicy's, or its vote groups where it declares them (concepts.hpp): SemanticKittiLabels
 // lets lane markings vote with the road they are painted on, since a stripe is a minority in
 // every voxel of road and no mistake (with ground-truth labels a 1 m vote by the plain groups
-// relabelled 65 % of the lane-marking points). The tallies are exact counts, made in parts of consecutive points and merged in
-// order, so the result depends on the input alone, not on the thread count.
+// relabelled 65 % of the lane-marking points). The tallies are exact counts, made in parts of
+// consecutive points and merged in order, so the result depends on the input alone, not on the
+// thread count.
 #pragma once
 
 #include <tsl/robin_map.h>
