@@ -3,8 +3,8 @@
 // default composition, SageICP<PointT>, is the full SAGE-ICP with Table I's KITTI odometry values.
 //
 // Per frame: preprocess (labels via the LabelPolicy, then their vote per voxel where it is on:
-// label_vote.hpp) -> dynamic removal (DynamicPolicy; RDI in
-// SAGE-ICP) -> downsample (0.5 and 1.5 scale) -> register -> map update.
+// label_vote.hpp) -> dynamic removal (DynamicPolicy; RDI in SAGE-ICP) -> downsample (0.5 and 1.5
+// scale) -> register -> map update.
 //
 // This header needs only the policy concepts and the core stages; it declares the default
 // composition's policies without defining them. Include sage_icp.hpp (everything) or kiss_icp.hpp
@@ -118,7 +118,7 @@ inline const char *toString(FrameStatus s) {
 
 /// Wall-clock time of each stage of one frame, in milliseconds (the paper's Table II).
 struct StageTimes {
-    double preprocess = 0.0;
+    double preprocess = 0.0;  ///< with the label vote
     double dynamic_removal = 0.0;
     double downsample = 0.0;
     double registration = 0.0;  ///< association + optimisation
