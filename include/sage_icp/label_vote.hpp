@@ -65,22 +65,28 @@ struct LabelVotePart {
     std::vector<std::uint32_t> global;  ///< per voxel: its number in part 0 after the merge
     std::size_t begin = 0, end = 0;     ///< the part's points
 
-    std::uint32_t addVoxel(std::uint64_t at, std::size_t groups) {
+    /// A new voxel with empty tallies; its number.
+    std::uint32_t grow(std::size_t groups) {
         const auto v = static_cast<std::uint32_t>(total.size());
-        dense[at] = v;
-        cell.push_back(at);
         tally.resize(tally.size() + groups, 0);
         first.resize(first.size() + groups);
         total.push_back(0);
+        return v;
+    }
+    /// The same for the box's cell `at`, recorded in `dense`.
+    std::uint32_t addVoxel(std::uint64_t at, std::size_t groups) {
+        const std::uint32_t v = grow(groups);
+        dense[at] = v;
+        cell.push_back(at);
         return v;
     }
 };
 
 /// Memory reused by voteLabels between frames.
 struct LabelVoteScratch {
-    std::vector<Voxel> voxel;                ///< per labelled point
-    std::vector<std::array<int, 6>> bounds;  ///< per block: the labelled points' voxel box
-    std::vector<LabelVotePart> parts;        ///< at most one per thread
+    /// per block: the box of its labelled points
+    std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> bounds;
+    std::vector<LabelVotePart> parts;                              ///< at most one per thread
     tsl::robin_map<Voxel, std::uint32_t, VoxelHash> voxel_number;  ///< for a box too large
     std::vector<std::uint32_t> voxel_of_point;  ///< per labelled point, in its part
     std::vector<Label> winner;         ///< per voxel (part 0's numbers): the label it gives
@@ -110,16 +116,19 @@ std::size_t voteLabels(LabelledCloud &cloud,
     const std::size_t n = cloud.size();
     constexpr std::size_t kBlock = 8192;
     const std::size_t blocks = (n + kBlock - 1) / kBlock;
-    // 1. Each labelled point's voxel, and the box of those voxels, in parallel; the groups
-    // checked (parallelFor rethrows the lowest block's exception: the first invalid label's).
-    // The vote's own grid: a product instead of toVoxel's quotient moves only points on a voxel
-    // boundary.
-    constexpr int kMax = std::numeric_limits<int>::max(), kMin = std::numeric_limits<int>::min();
+    // 1. The box of the labelled points, in parallel; the groups checked (parallelFor rethrows the
+    // lowest block's exception: the first invalid label's). The vote's own grid: a product
+    // instead of toVoxel's quotient moves only points on a voxel boundary. floor(x * inverse) is
+    // monotone in x, so the voxels of the box's corners bound every point's voxel.
+    constexpr double kInf = std::numeric_limits<double>::infinity();
     const double inverse = 1.0 / setting.voxel_size;
-    scratch.voxel.resize(n);
+    const auto voxel_of = [&](const Eigen::Vector3d &p) {
+        return Voxel(floorToInt(p.x() * inverse), floorToInt(p.y() * inverse),
+                     floorToInt(p.z() * inverse));
+    };
     scratch.bounds.resize(blocks);
     detail::parallelFor(blocks, threads, [&](std::size_t b) {
-        std::array<int, 6> box{kMax, kMax, kMax, kMin, kMin, kMin};
+        Eigen::Vector3d low = Eigen::Vector3d::Constant(kInf), high = -low;
         for (std::size_t i = b * kBlock, end = std::min(n, i + kBlock); i < end; ++i) {
             const Label label = cloud.labels[i];
             if (label == 0) continue;
@@ -129,25 +138,20 @@ std::size_t voteLabels(LabelledCloud &cloud,
                                         " votes with group " + std::to_string(g) +
                                         ", outside [0, " + std::to_string(groups) + ")");
             }
-            const Eigen::Vector3d &p = cloud.points[i];
-            const Voxel v(floorToInt(p.x() * inverse), floorToInt(p.y() * inverse),
-                          floorToInt(p.z() * inverse));
-            scratch.voxel[i] = v;
-            for (int a = 0; a < 3; ++a) {
-                box[a] = std::min(box[a], v[a]);
-                box[a + 3] = std::max(box[a + 3], v[a]);
-            }
+            low = low.cwiseMin(cloud.points[i]);
+            high = high.cwiseMax(cloud.points[i]);
         }
-        scratch.bounds[b] = box;
+        scratch.bounds[b] = {low, high};
     });
-    std::array<int, 6> box{kMax, kMax, kMax, kMin, kMin, kMin};
-    for (const auto &bb : scratch.bounds) {
-        for (int a = 0; a < 3; ++a) {
-            box[a] = std::min(box[a], bb[a]);
-            box[a + 3] = std::max(box[a + 3], bb[a + 3]);
-        }
+    Eigen::Vector3d low = Eigen::Vector3d::Constant(kInf), high = -low;
+    for (const auto &[block_low, block_high] : scratch.bounds) {
+        low = low.cwiseMin(block_low);
+        high = high.cwiseMax(block_high);
     }
-    if (box[0] > box[3]) return 0;  // nothing labelled
+    if (!(low.x() <= high.x())) return 0;  // nothing labelled
+    const Voxel box_low = voxel_of(low), box_high = voxel_of(high);
+    const std::array<int, 6> box{box_low.x(),  box_low.y(),  box_low.z(),
+                                 box_high.x(), box_high.y(), box_high.z()};
     // 2. Every voxel's points per group and its first point of each. Through a dense array over
     // the box when it has at most a few cells per point (labels within a label range: the common
     // case), in parts of consecutive points tallied in parallel and merged in order, so that a
@@ -168,7 +172,7 @@ std::size_t voteLabels(LabelledCloud &cloud,
     if (parts.size() < num_parts) parts.resize(num_parts);
     scratch.voxel_of_point.resize(n);
     const auto cell_of = [&](std::size_t i) {
-        const Voxel &v = scratch.voxel[i];
+        const Voxel v = voxel_of(cloud.points[i]);
         return (static_cast<std::uint64_t>(v.x() - box[0]) * extent[1] +
                 static_cast<std::uint64_t>(v.y() - box[1])) *
                    extent[2] +
@@ -233,12 +237,8 @@ std::size_t voteLabels(LabelledCloud &cloud,
             for (std::size_t i = 0; i < n; ++i) {
                 if (cloud.labels[i] == 0) continue;
                 const auto next = static_cast<std::uint32_t>(part.total.size());
-                const auto [it, added] = number.insert({scratch.voxel[i], next});
-                if (added) {
-                    part.tally.resize(part.tally.size() + groups, 0);
-                    part.first.resize(part.first.size() + groups);
-                    part.total.push_back(0);
-                }
+                const auto [it, added] = number.insert({voxel_of(cloud.points[i]), next});
+                if (added) part.grow(groups);
                 add_point(part, i, it->second);
             }
         }
