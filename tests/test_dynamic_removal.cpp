@@ -383,6 +383,38 @@ TEST_CASE("RDI: results do not depend on the thread count", "[rdi]") {
         CHECK(a.instances[k].static_points == b.instances[k].static_points);
         CHECK(a.instances[k].landmark_points == b.instances[k].landmark_points);
     }
+
+    // The motion check, against a previous scan in which every other car stood where it stands
+    // now and the others were 1.5 m behind: the same supports for any thread count, and the
+    // buffers hand back this scan's vehicle points.
+    LabelledCloud before;
+    for (int k = 0; k < 8; ++k) {
+        addCar(before, {-16.0 + 5.0 * k - (k % 2) * 1.5, (k % 2) ? 7.5 : 2.0 * k - 6.0, 0});
+    }
+    std::vector<Eigen::Vector3d> previous_vehicles;
+    sage_icp::vehiclePoints(before, SemanticKittiLabels(), previous_vehicles);
+    const sage_icp::PreviousScan previous{previous_vehicles, Eigen::Isometry3d::Identity()};
+    setting.motion_check = true;
+    std::vector<sage_icp::DynamicRemovalResult> checked;
+    for (const int threads : {1, 2, 3}) {
+        sage_icp::detail::DynamicRemovalBuffers buffers;
+        checked.push_back(sage_icp::detectDynamicInstances(cloud, SemanticKittiLabels(), setting,
+                                                           threads, &previous, &buffers));
+        std::vector<Eigen::Vector3d> vehicles;
+        sage_icp::vehiclePoints(cloud, SemanticKittiLabels(), vehicles);
+        CHECK(buffers.vehicle_points == vehicles);
+    }
+    std::size_t supported = 0;
+    for (const auto &inst : checked[0].instances) supported += inst.support >= 0.9 ? 1 : 0;
+    CHECK(supported > 0);  // the check decides something here
+    for (const auto &other : checked) {
+        CHECK(other.removed == checked[0].removed);
+        REQUIRE(other.instances.size() == checked[0].instances.size());
+        for (std::size_t k = 0; k < other.instances.size(); ++k) {
+            CHECK(other.instances[k].support == checked[0].instances[k].support);
+            CHECK(other.instances[k].parked == checked[0].instances[k].parked);
+        }
+    }
 }
 
 TEST_CASE("RDI as a pipeline stage: on for sage, off for kiss and sage-no-rdi", "[rdi]") {

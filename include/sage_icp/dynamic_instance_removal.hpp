@@ -128,9 +128,44 @@ struct PreviousScan {
     Eigen::Isometry3d motion;
 };
 
+namespace detail {
+/// The dynamic-capable points of `cloud` and their indices, in input order, into `buffers`:
+/// counted per block, then copied per block, in parallel.
+template <class Labels>
+void gatherVehiclePoints(const LabelledCloud &cloud,
+                         const Labels &labels,
+                         int num_threads,
+                         DynamicRemovalBuffers &buffers) {
+    constexpr std::size_t kBlock = 8192;
+    const std::size_t n = cloud.size(), blocks = (n + kBlock - 1) / kBlock;
+    auto &offsets = buffers.block_offsets;
+    offsets.assign(blocks + 1, 0);
+    parallelFor(blocks, num_threads, [&](std::size_t b) {
+        std::size_t count = 0;
+        for (std::size_t i = b * kBlock, end = std::min(n, i + kBlock); i < end; ++i) {
+            count += labels.isDynamic(cloud.labels[i]) ? 1 : 0;
+        }
+        offsets[b + 1] = count;
+    });
+    for (std::size_t b = 0; b < blocks; ++b) offsets[b + 1] += offsets[b];
+    buffers.vehicle.resize(offsets[blocks]);
+    buffers.vehicle_points.resize(offsets[blocks]);
+    parallelFor(blocks, num_threads, [&](std::size_t b) {
+        std::size_t k = offsets[b];
+        for (std::size_t i = b * kBlock, end = std::min(n, i + kBlock); i < end; ++i) {
+            if (!labels.isDynamic(cloud.labels[i])) continue;
+            buffers.vehicle[k] = static_cast<std::uint32_t>(i);
+            buffers.vehicle_points[k] = cloud.points[i];
+            ++k;
+        }
+    });
+}
+}  // namespace detail
+
 /// Decides, for every vehicle instance of `cloud`, whether it is parked; see the header comment.
 /// `previous` (may be null) enables step 6 when `setting.motion_check` is on. `buffers` (may be
-/// null) lend storage kept from the last call, which a sequence of calls then reuses.
+/// null) lend storage kept from the last call, which a sequence of calls then reuses; they then
+/// also hold this call's vehicle points (`buffers->vehicle_points`, what vehiclePoints() returns).
 template <class Labels>
 DynamicRemovalResult detectDynamicInstances(const LabelledCloud &cloud,
                                             const Labels &labels,
@@ -143,13 +178,9 @@ DynamicRemovalResult detectDynamicInstances(const LabelledCloud &cloud,
     detail::DynamicRemovalBuffers &kept = buffers != nullptr ? *buffers : own_buffers;
     DynamicRemovalResult result;
     result.removed.assign(cloud.size(), false);
-    std::vector<std::uint32_t> vehicle;
-    std::vector<Eigen::Vector3d> vehicle_points;
-    for (std::size_t i = 0; i < cloud.size(); ++i) {
-        if (!labels.isDynamic(cloud.labels[i])) continue;
-        vehicle.push_back(static_cast<std::uint32_t>(i));
-        vehicle_points.push_back(cloud.points[i]);
-    }
+    detail::gatherVehiclePoints(cloud, labels, num_threads, kept);
+    const std::vector<std::uint32_t> &vehicle = kept.vehicle;
+    const std::vector<Eigen::Vector3d> &vehicle_points = kept.vehicle_points;
     result.vehicle_points = vehicle.size();
     if (vehicle.empty()) return result;
 
@@ -264,18 +295,49 @@ DynamicRemovalResult detectDynamicInstances(const LabelledCloud &cloud,
     if (setting.motion_check && previous != nullptr && !previous->points.empty()) {
         const detail::PreviousScanNeighbourhood before(previous->points, setting.motion_gate,
                                                        kept.previous);
-        detail::parallelFor(clusters.count(), num_threads, [&](std::size_t c) {
-            if (members[c].empty() || decided[c].parked) return;
-            std::vector<Eigen::Vector3d> moved;
-            moved.reserve(members[c].size());
+        // The instances step 4 calls moving, their points moved into the previous scan in one
+        // array, whose points are checked in parallel blocks: one large instance would otherwise
+        // be one thread's work.
+        std::vector<std::uint32_t> checked;
+        std::vector<std::size_t> start{0};
+        for (std::uint32_t c = 0; c < clusters.count(); ++c) {
+            if (members[c].empty() || decided[c].parked) continue;
+            checked.push_back(c);
+            start.push_back(start.back() + members[c].size());
+        }
+        std::vector<Eigen::Vector3d> moved;
+        moved.reserve(start.back());
+        for (const std::uint32_t c : checked) {
             for (const auto &p : members[c]) moved.push_back(previous->motion * p);
+        }
+        std::vector<std::uint8_t> supported(moved.size());
+        constexpr std::size_t kBlock = 512;
+        detail::parallelFor((moved.size() + kBlock - 1) / kBlock, num_threads, [&](std::size_t b) {
+            detail::CellCandidates near(before.grid());
+            for (std::size_t k = b * kBlock, end = std::min(moved.size(), k + kBlock); k < end;
+                 ++k) {
+                supported[k] = before.supports(moved[k], near) ? 1 : 0;
+            }
+        });
+        detail::parallelFor(checked.size(), num_threads, [&](std::size_t j) {
+            const std::size_t first_point = start[j], n = start[j + 1] - start[j];
+            const auto fraction = [&](std::size_t hits, std::size_t of) {
+                return static_cast<double>(hits) / static_cast<double>(of);
+            };
+            std::size_t hits = 0;
+            for (std::size_t k = first_point; k < first_point + n; ++k) hits += supported[k];
+            double support = fraction(hits, n);
             // A vehicle moving along its length slides over its own sides and roof, which
             // then stay supported; its leading end does not. The support is the least of the
             // whole instance's and each end's.
-            const auto ends = detail::endsOf(moved, 0.5);
-            decided[c].support =
-                std::min({before.support(moved), before.support(ends[0]), before.support(ends[1])});
-            decided[c].parked = decided[c].support >= setting.min_support;
+            for (const auto &end : detail::endsOf(moved.data() + first_point, n, 0.5)) {
+                std::size_t end_hits = 0;
+                for (const std::uint32_t k : end) end_hits += supported[first_point + k];
+                support = std::min(support, end.empty() ? 0.0 : fraction(end_hits, end.size()));
+            }
+            DynamicInstance &inst = decided[checked[j]];
+            inst.support = support;
+            inst.parked = support >= setting.min_support;
         });
     }
     for (std::size_t c = 0; c < clusters.count(); ++c) {

@@ -345,7 +345,9 @@ class StaticNeighbourhood {
         const double radius2 = radius * radius;
         const std::vector<Eigen::Vector3d> &points = gathered_.points();
         const std::vector<std::uint8_t> &landmark = gathered_.landmark();
-        constexpr std::size_t kCellsPerBlock = 256;
+        // A scan's instances have a few hundred cells around them: blocks of 256 left one block,
+        // and so one thread, for most frames.
+        constexpr std::size_t kCellsPerBlock = 32;
         const std::size_t num_blocks = (grid_.numCells() + kCellsPerBlock - 1) / kCellsPerBlock;
         // Each block's tally per instance (with the last static point it counted, so that a point
         // counts once per instance), summed in block order below.
@@ -452,33 +454,38 @@ struct DynamicRemovalBuffers {
     StaticPoints around_all;  ///< at the widest radius, around every instance
     StaticNeighbourhood near, wide;
     CellIndex clusters, previous;  ///< the vehicle points' grids: clustering, the motion check
+    /// The last call's vehicle points (vehiclePoints() of its cloud) and their indices.
+    std::vector<Eigen::Vector3d> vehicle_points;
+    std::vector<std::uint32_t> vehicle;
+    std::vector<std::size_t> block_offsets;  ///< of each block's vehicle points
 };
 
-/// The points of `instance` within `depth` [m] of each end of its horizontal principal axis (the
-/// direction a vehicle drives along): {rear, front} in either order.
-inline std::array<std::vector<Eigen::Vector3d>, 2> endsOf(
-    const std::vector<Eigen::Vector3d> &instance, double depth) {
+/// The points of `instance` (n points) within `depth` [m] of each end of its horizontal principal
+/// axis (the direction a vehicle drives along), as indices into it: {rear, front} in either order.
+inline std::array<std::vector<std::uint32_t>, 2> endsOf(const Eigen::Vector3d *instance,
+                                                        std::size_t n,
+                                                        double depth) {
     Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-    for (const auto &p : instance) mean += p.head<2>();
-    mean /= static_cast<double>(instance.size());
+    for (std::size_t i = 0; i < n; ++i) mean += instance[i].head<2>();
+    mean /= static_cast<double>(n);
     Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
-    for (const auto &p : instance) {
-        const Eigen::Vector2d d = p.head<2>() - mean;
+    for (std::size_t i = 0; i < n; ++i) {
+        const Eigen::Vector2d d = instance[i].head<2>() - mean;
         cov += d * d.transpose();
     }
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> solver(cov);
     const Eigen::Vector2d axis = solver.eigenvectors().col(1);  // the larger eigenvalue's
     double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-    for (const auto &p : instance) {
-        const double t = axis.dot(p.head<2>() - mean);
+    for (std::size_t i = 0; i < n; ++i) {
+        const double t = axis.dot(instance[i].head<2>() - mean);
         lo = std::min(lo, t);
         hi = std::max(hi, t);
     }
-    std::array<std::vector<Eigen::Vector3d>, 2> ends;
-    for (const auto &p : instance) {
-        const double t = axis.dot(p.head<2>() - mean);
-        if (t < lo + depth) ends[0].push_back(p);
-        if (t > hi - depth) ends[1].push_back(p);
+    std::array<std::vector<std::uint32_t>, 2> ends;
+    for (std::size_t i = 0; i < n; ++i) {
+        const double t = axis.dot(instance[i].head<2>() - mean);
+        if (t < lo + depth) ends[0].push_back(static_cast<std::uint32_t>(i));
+        if (t > hi - depth) ends[1].push_back(static_cast<std::uint32_t>(i));
     }
     return ends;
 }
@@ -501,19 +508,21 @@ class PreviousScanNeighbourhood {
 
     /// The fraction of `queries` with a point within the radius (0 for no queries).
     double support(const std::vector<Eigen::Vector3d> &queries) const {
-        if (queries.empty() || previous_.empty()) return 0.0;
+        if (queries.empty()) return 0.0;
         CellCandidates near(grid_);
         std::size_t hits = 0;
-        for (const auto &q : queries) {
-            for (const std::uint32_t k : near.around(q)) {
-                if (squaredDistance(q, previous_[k]) < radius2_) {
-                    ++hits;
-                    break;
-                }
-            }
-        }
+        for (const auto &q : queries) hits += supports(q, near) ? 1 : 0;
         return static_cast<double>(hits) / static_cast<double>(queries.size());
     }
+    /// Whether a point lies within the radius of q; `near` (over this object's grid) caches the
+    /// candidates of q's cell for the next query.
+    bool supports(const Eigen::Vector3d &q, CellCandidates &near) const {
+        for (const std::uint32_t k : near.around(q)) {
+            if (squaredDistance(q, previous_[k]) < radius2_) return true;
+        }
+        return false;
+    }
+    const CellIndex &grid() const { return grid_; }
 
   private:
     double radius2_;

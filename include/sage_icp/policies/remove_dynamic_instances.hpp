@@ -38,7 +38,9 @@ class RemoveDynamicInstances {
             const PreviousScan previous{previous_vehicles_, predicted_motion};
             result = detectDynamicInstances(cloud, labels, setting_, threads,
                                             motion_check ? &previous : nullptr, &*buffers_);
-            if (motion_check) vehiclePoints(cloud, labels, previous_vehicles_);
+            // This scan's vehicle points, which the call gathered (the buffers get the old ones'
+            // storage back).
+            if (motion_check) previous_vehicles_.swap((*buffers_).vehicle_points);
             if (result.removed_points > 0) removeFlagged(cloud, result.removed);
         }
     }
