@@ -113,6 +113,27 @@ TEST_CASE("Reuse radius: the full search anywhere within it returns the cached m
     }
 }
 
+TEST_CASE("SAA's reuse radius: the winner's d_se grows at gamma0 per unit of motion, not 1",
+          "[registration][reuse]") {
+    // Two points of the query's class at 0.1 and 0.5 m: d_se 0.04 and 0.2 with gamma0 0.4. The
+    // lead of 0.16 lasts while the winner grows by at most 0.4 and the runner-up shrinks by at most
+    // 1 per unit of motion: a radius of 0.16 / 1.4, where a metric that both could change at rate
+    // 1 would allow only 0.16 / 2. A winner of another class grows at rate 1.
+    VoxelHashMap map(VoxelHashMap::Setting{}, 1.0, 100.0);
+    LabelledCloud cloud;
+    cloud.push_back(Eigen::Vector3d(2.6, 2.5, 2.5), 40);
+    cloud.push_back(Eigen::Vector3d(3.0, 2.5, 2.5), 40);
+    map.update(cloud, Eigen::Vector3d::Zero(), IgnoreLabels{});
+    const SemanticNearestNeighbor saa(SemanticNearestNeighbor::Setting{0.4});
+    const Eigen::Vector3d p(2.5, 2.5, 2.5);  // 0.5 m from every face of its voxel
+    Correspondence q;
+    double radius = 0.0;
+    REQUIRE(saa.find(map, p, 40, 1.0, q, &radius));
+    CHECK(radius == Approx(0.16 / 1.4 - detail::kReuseSlack).epsilon(1e-9));
+    REQUIRE(saa.find(map, p, 70, 1.0, q, &radius));  // another class: plain distances
+    CHECK(radius == Approx(0.4 / 2.0 - detail::kReuseSlack).epsilon(1e-9));
+}
+
 TEST_CASE("Registration with correspondence reuse is bit-identical to searching every time",
           "[registration][reuse][determinism]") {
     LabelledCloud scene;

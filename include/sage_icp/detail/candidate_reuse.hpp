@@ -5,7 +5,8 @@
 // SAA's gamma |p' - q| with gamma <= 1) changes by at most m for every candidate q. So if, at p,
 // the winner q1 beat every other candidate (and the gate) by more than 2 m, it still wins at p',
 // and the full search would return q1 again, provided p' has the same candidates (the same voxel
-// neighbourhood). A normal attached to q1 is a function of q1 and the (fixed) map, so it is
+// neighbourhood). SAA's winner of the source's class grows by at most gamma0 m, so a lead of
+// (1 + gamma0) m suffices there (semantic_nearest_neighbor.hpp). A normal attached to q1 is a function of q1 and the (fixed) map, so it is
 // reused with it. The association policies report that radius; the registration re-searches only
 // the points that moved beyond it and re-checks the gate on the exact distance. Poses are
 // bit-identical to searching every point in every iteration.
@@ -37,11 +38,13 @@ double visitCandidates(const Map &map, const Eigen::Vector3d &p, F &&f) {
     }
 }
 
-/// How far p may move with the same winner: half its lead over the runner-up (both squared
-/// metric values, the runner-up capped at the squared gate), and no farther than its candidates
-/// stay the same (`region`). Zero or negative: do not reuse.
-inline double reuseRadius(double best2, double second2, double region) {
-    const double lead = 0.5 * (std::sqrt(second2) - std::sqrt(best2));
+/// How far p may move with the same winner: its lead over the runner-up (both squared metric
+/// values, the runner-up capped at the squared gate) over `rates`, the most the lead can shrink
+/// per unit of motion (2 for the Euclidean distance: the winner's grows by the move, another's
+/// shrinks by it), and no farther than its candidates stay the same (`region`). Zero or negative:
+/// do not reuse.
+inline double reuseRadius(double best2, double second2, double region, double rates = 2.0) {
+    const double lead = (std::sqrt(second2) - std::sqrt(best2)) / rates;
     return std::min(lead, region) - kReuseSlack;
 }
 

@@ -72,6 +72,7 @@ class SemanticNearestNeighbor {
         const double gate2 = max_distance * max_distance;
         double best_se2 = gate2, second_se2 = gate2;
         double best_d2 = std::numeric_limits<double>::infinity();
+        bool best_same = false;  // the winner's gamma is gamma0
         const bool source_unlabeled = label == 0;
         const bool runner_up = reuse_radius != nullptr;
         const double region =
@@ -83,6 +84,7 @@ class SemanticNearestNeighbor {
                     second_se2 = best_se2;
                     best_se2 = se2;
                     best_d2 = d2;
+                    best_same = same;
                     match.point = q;
                 } else if (se2 < second_se2) {
                     second_se2 = se2;
@@ -91,7 +93,11 @@ class SemanticNearestNeighbor {
             });
         const bool found = best_d2 < gate2;
         if (runner_up) {
-            *reuse_radius = found ? detail::reuseRadius(best_se2, second_se2, region) : 0.0;
+            // d_se of the winner grows by at most its gamma times the move, any other's shrinks by
+            // at most the move: the lead lasts for a move of lead / (gamma + 1).
+            *reuse_radius = found ? detail::reuseRadius(best_se2, second_se2, region,
+                                                        (best_same ? gamma0_ : 1.0) + 1.0)
+                                  : 0.0;
         }
         return found;
     }
