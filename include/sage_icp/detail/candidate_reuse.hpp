@@ -6,10 +6,10 @@
 // the winner q1 beat every other candidate (and the gate) by more than 2 m, it still wins at p',
 // and the full search would return q1 again, provided p' has the same candidates (the same voxel
 // neighbourhood). SAA's winner of the source's class grows by at most gamma0 m, so a lead of
-// (1 + gamma0) m suffices there (semantic_nearest_neighbor.hpp). A normal attached to q1 is a function of q1 and the (fixed) map, so it is
-// reused with it. The association policies report that radius; the registration re-searches only
-// the points that moved beyond it and re-checks the gate on the exact distance. Poses are
-// bit-identical to searching every point in every iteration.
+// (1 + gamma0) m suffices there (semantic_nearest_neighbor.hpp). A normal attached to q1 is a
+// function of q1 and the (fixed) map, so it is reused with it. The association policies report
+// that radius; the registration re-searches only the points that moved beyond it and re-checks the
+// gate on the exact distance. Poses are bit-identical to searching every point in every iteration.
 #pragma once
 
 #include <Eigen/Core>
