@@ -321,7 +321,7 @@ DynamicRemovalResult detectDynamicInstances(const LabelledCloud &cloud,
         });
         detail::parallelFor(checked.size(), num_threads, [&](std::size_t j) {
             const std::size_t first_point = start[j], n = start[j + 1] - start[j];
-            const auto fraction = [&](std::size_t hits, std::size_t of) {
+            const auto fraction = [](std::size_t hits, std::size_t of) {
                 return static_cast<double>(hits) / static_cast<double>(of);
             };
             std::size_t hits = 0;

@@ -150,8 +150,6 @@ std::size_t voteLabels(LabelledCloud &cloud,
     }
     if (!(low.x() <= high.x())) return 0;  // nothing labelled
     const Voxel box_low = voxel_of(low), box_high = voxel_of(high);
-    const std::array<int, 6> box{box_low.x(),  box_low.y(),  box_low.z(),
-                                 box_high.x(), box_high.y(), box_high.z()};
     // 2. Every voxel's points per group and its first point of each. Through a dense array over
     // the box when it has at most a few cells per point (labels within a label range: the common
     // case), in parts of consecutive points tallied in parallel and merged in order, so that a
@@ -159,7 +157,7 @@ std::size_t voteLabels(LabelledCloud &cloud,
     // pass, for any number of parts. Else through a hash map, in one part.
     std::array<std::uint64_t, 3> extent{};
     for (int a = 0; a < 3; ++a) {
-        extent[a] = static_cast<std::uint64_t>(std::int64_t{box[a + 3]} - box[a]) + 1;
+        extent[a] = static_cast<std::uint64_t>(std::int64_t{box_high[a]} - box_low[a]) + 1;
     }
     const bool small = extent[0] < (1u << 21) && extent[1] < (1u << 21) && extent[2] < (1u << 21);
     const std::uint64_t cells = small ? extent[0] * extent[1] * extent[2] : 0;  // < 2^63
@@ -173,10 +171,10 @@ std::size_t voteLabels(LabelledCloud &cloud,
     scratch.voxel_of_point.resize(n);
     const auto cell_of = [&](std::size_t i) {
         const Voxel v = voxel_of(cloud.points[i]);
-        return (static_cast<std::uint64_t>(v.x() - box[0]) * extent[1] +
-                static_cast<std::uint64_t>(v.y() - box[1])) *
+        return (static_cast<std::uint64_t>(v.x() - box_low.x()) * extent[1] +
+                static_cast<std::uint64_t>(v.y() - box_low.y())) *
                    extent[2] +
-               static_cast<std::uint64_t>(v.z() - box[2]);
+               static_cast<std::uint64_t>(v.z() - box_low.z());
     };
     const auto add_point = [&](detail::LabelVotePart &part, std::size_t i, std::uint32_t v) {
         scratch.voxel_of_point[i] = v;

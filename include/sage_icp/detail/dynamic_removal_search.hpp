@@ -490,8 +490,8 @@ inline std::array<std::vector<std::uint32_t>, 2> endsOf(const Eigen::Vector3d *i
     return ends;
 }
 
-/// The previous scan's vehicle points, for RDI's motion check: which fraction of an instance's
-/// points has one of them within a radius. A grid of cell edge the radius answers "any point
+/// The previous scan's vehicle points, for RDI's motion check: whether a point of an instance has
+/// one of them within a radius (the check counts the fraction of such points). A grid of cell edge the radius answers "any point
 /// within it" from the 27 cells around the query, with the k-d tree's distance and comparison, so
 /// the same points count as with the nanoflann tree it replaces, which took longer to build than
 /// its queries took (bench/RESULTS.md, issue 15: the motion check's grid).
@@ -506,14 +506,6 @@ class PreviousScanNeighbourhood {
         grid.rebuild(previous, radius);
     }
 
-    /// The fraction of `queries` with a point within the radius (0 for no queries).
-    double support(const std::vector<Eigen::Vector3d> &queries) const {
-        if (queries.empty()) return 0.0;
-        CellCandidates near(grid_);
-        std::size_t hits = 0;
-        for (const auto &q : queries) hits += supports(q, near) ? 1 : 0;
-        return static_cast<double>(hits) / static_cast<double>(queries.size());
-    }
     /// Whether a point lies within the radius of q; `near` (over this object's grid) caches the
     /// candidates of q's cell for the next query.
     bool supports(const Eigen::Vector3d &q, CellCandidates &near) const {
