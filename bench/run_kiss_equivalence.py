@@ -30,29 +30,11 @@ from pathlib import Path
 
 import numpy as np
 
+from kitti_files import read_poses, read_tr, to_lidar_frame
 from run_accuracy import DATA, ROOT, machine
 
 ANCHOR = Path(os.environ.get("SAGE_ICP_KISS_ANCHOR",
                              ROOT.parent / "shared" / "anchors" / "kiss-icp-1.2.3"))
-
-
-def read_poses(path):
-    rows = np.loadtxt(path, ndmin=2)
-    poses = np.tile(np.eye(4), (len(rows), 1, 1))
-    poses[:, :3, :4] = rows.reshape(-1, 3, 4)
-    return poses
-
-
-def read_tr(seq):
-    calib = seq / "calib.txt"
-    if not calib.exists():
-        return None
-    for line in open(calib):
-        if line.startswith("Tr:"):
-            tr = np.eye(4)
-            tr[:3, :4] = np.array(line.split()[1:], dtype=float).reshape(3, 4)
-            return tr
-    return None
 
 
 def kiss_reference(kiss_build):
@@ -80,10 +62,10 @@ def run_pair(kiss, sage, seq, out_dir, frames, correction):
     subprocess.run([str(sage), str(seq), "--output", str(sage_out), "--config", "kiss",
                     "--labels", "none", "--threads", "1", "--no-deskew", *extra_s], check=True,
                    capture_output=True, text=True)
-    tr = read_tr(seq)
+    tr = read_tr(seq / "calib.txt")
     kiss_lidar = read_poses(kiss_out)  # the driver writes the LiDAR frame (and OUT.cam)
     sage_file = read_poses(sage_out)   # sage_icp_kitti writes poses.txt's frame (camera with calib)
-    sage_lidar = sage_file if tr is None else np.linalg.inv(tr) @ sage_file @ tr
+    sage_lidar = sage_file if tr is None else to_lidar_frame(sage_file, tr)
     kiss_gt_frame = Path(str(kiss_out) + ".cam") if tr is not None else kiss_out
     return kiss_lidar, sage_lidar, kiss_gt_frame, sage_out
 

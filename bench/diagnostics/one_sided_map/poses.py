@@ -13,26 +13,22 @@ import sys
 
 import numpy as np
 
-
-def load(path):
-    a = np.loadtxt(path).reshape(-1, 3, 4)
-    T = np.tile(np.eye(4), (len(a), 1, 1))
-    T[:, :3, :] = a
-    return T
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
+from kitti_files import read_poses, read_tr, to_lidar_frame  # noqa: E402 (bench/)
 
 
 def exact(seq):
     # poses.txt is exact where the sequence has no pose noise (the ideal mode writes no poses_exact.txt)
     path = f"{seq}/poses_exact.txt"
-    P = load(path if os.path.exists(path) else f"{seq}/poses.txt")
+    P = read_poses(path if os.path.exists(path) else f"{seq}/poses.txt")
     return np.linalg.inv(P[0]) @ P
 
 
 def lidar(seq, out):
-    line = next(l for l in open(f"{seq}/calib.txt") if l.startswith("Tr:"))
-    Tr = np.eye(4)
-    Tr[:3, :] = np.array(line.split()[1:], float).reshape(3, 4)
-    L = np.linalg.inv(Tr) @ exact(seq) @ Tr
+    tr = read_tr(f"{seq}/calib.txt")
+    if tr is None:
+        sys.exit(f"{seq}/calib.txt: missing, or without a Tr line")
+    L = to_lidar_frame(exact(seq), tr)
     np.savetxt(out, L[:, :3, :].reshape(-1, 12))
 
 
@@ -42,7 +38,7 @@ def summary(errors_m):
 
 
 def absolute(seq, poses):
-    P, E = exact(seq), load(poses)
+    P, E = exact(seq), read_poses(poses)
     out = []
     for i in range(1, len(E) - 1):
         e = np.linalg.inv(P[i]) @ E[i]
@@ -52,7 +48,7 @@ def absolute(seq, poses):
 
 
 def relative(seq, poses):
-    P, E = exact(seq), load(poses)
+    P, E = exact(seq), read_poses(poses)
     out = []
     for i in range(1, len(E)):
         g = np.linalg.inv(P[i - 1]) @ P[i]

@@ -13,23 +13,14 @@ eigenvalue below a tenth of the middle one). Prints the means over the pairs of 
 percentiles. numpy and scipy.
 """
 import argparse
+import sys
 from pathlib import Path
 
 import numpy as np
 from scipy.spatial import cKDTree
 
-
-def lidar_poses(poses_file, calib_file):
-    tr = np.eye(4)
-    for line in open(calib_file):
-        if line.startswith("Tr"):
-            tr[:3] = np.array(line.split()[1:], float).reshape(3, 4)
-    out = []
-    for row in np.loadtxt(poses_file).reshape(-1, 3, 4):
-        t = np.eye(4)
-        t[:3] = row
-        out.append(np.linalg.inv(tr) @ t @ tr)
-    return out
+sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
+from kitti_files import read_poses, read_tr, to_lidar_frame  # noqa: E402 (bench/)
 
 
 def scan(seq, i):
@@ -42,7 +33,10 @@ def main():
     ap.add_argument("poses", type=Path)
     ap.add_argument("--frames", type=int, default=11)
     a = ap.parse_args()
-    poses = lidar_poses(a.poses, a.sequence / "calib.txt")
+    tr = read_tr(a.sequence / "calib.txt")
+    if tr is None:
+        sys.exit(f"{a.sequence / 'calib.txt'}: missing, or without a Tr line")
+    poses = to_lidar_frame(read_poses(a.poses), tr)
     stats = []
     for i in range(1, min(a.frames, len(poses))):
         before, now = scan(a.sequence, i - 1), scan(a.sequence, i)
