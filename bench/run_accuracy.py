@@ -178,6 +178,11 @@ def main():
             for n, p, t, f, k, seed in SETS[args.set]
             if args.sequences is None or n in args.sequences]
     sim = args.sim or args.build / "simulator" / "sage_icp_sim"
+    # Every tool before the first run: a missing one would otherwise fail after the runs, losing them.
+    for tool in [sim, args.build / "examples" / "sage_icp_kitti", args.build / "bench" / "rdi_scores"]:
+        if not Path(tool).is_file():
+            sys.exit(f"run_accuracy: {tool} not found (build the project, or name the tool's "
+                     "build with --build / --sim)")
     sim_args = args.sim_args.split()
     for spec in args.variant:
         name, sep, rest = spec.partition("=")
