@@ -66,12 +66,16 @@ TEST_CASE("presets: every name builds its composition, unknown names are listed"
             CHECK(ss == (!geometry && name != "sage-no-ss"));
             CHECK(saa == (!geometry && name != "sage-no-saa"));
             CHECK(avm == (!geometry && name != "sage-no-avm"));
+            // gamma0: the KITTI odometry row's 0.4 in the paper's form, 0.8 (Table I's KITTI-360
+            // value) in sage's.
             if constexpr (saa_plane) {
-                CHECK(c.association.association.gamma0 == 0.4);
+                CHECK(c.association.association.gamma0 == 0.8);
                 CHECK(c.association.classes == std::vector<Label>{40, 44, 48, 49});
             }
             if constexpr (saa_point) {
-                const double gamma0 = name == "kitti-gt" ? 0.05 : name == "kitti360" ? 0.8 : 0.4;
+                const double gamma0 = name == "kitti-gt"            ? 0.05
+                                      : paper && name != "kitti360" ? 0.4
+                                                                    : 0.8;
                 CHECK(c.association.gamma0 == gamma0);
             }
             if constexpr (ss) {

@@ -8,9 +8,9 @@
 // Table I of the paper lives in one place: the semantic policies' default settings are its KITTI
 // odometry row (a default-constructed SageICP<PointT> is the paper's pipeline), and
 // kittiOdometryParameters() reads them from there. `sage`, this project's default, departs from it
-// in four places (issues 14 and 15; measured: bench/RESULTS.md, 'Measurements behind design
-// choices', 'Issue 14: RDI's default on the tune set' and 'Issue 15: a vote of label groups per
-// voxel'):
+// in five places (issues 14 and 15; measured: bench/RESULTS.md, 'Measurements behind design
+// choices', 'Issue 14: RDI's default on the tune set', 'Issue 14: the semantic association's
+// gamma0' and 'Issue 15: a vote of label groups per voxel'):
 //  - S_road = 2.0 instead of 0.6. Class-wise downsampling kept road on a 0.9 m source grid, a
 //    larger share of the source points than one grid gives; the ground rings' point-to-point
 //    matches then pull the registration toward zero motion along travel (the along-travel bias
@@ -28,6 +28,10 @@
 //    with less than a fifth of its voxel's labelled points takes the majority's label. With 20 %
 //    uniformly wrong labels a frame takes half the time (fewer scattered points for RDI to
 //    cluster and for class-wise downsampling to keep); clean labels barely change.
+//  - gamma0 = 0.8 (Table I's KITTI raw / KITTI-360 value) instead of 0.4: a same-class candidate
+//    may then be at most 1.25 times farther than the nearest one instead of 2.5 times, so a wrong
+//    label can pull a correspondence less far. On the tune set it keeps the clean-label ratio and
+//    helps most with 20 % wrong labels.
 // Each ablation (sage-no-*) changes exactly one module of `sage`. Every semantic composition uses
 // SemanticKittiLabels; PresetOptions says what the data needs.
 #pragma once
@@ -128,11 +132,12 @@ inline SemanticParameters kitti360Parameters() {
     return p;
 }
 
-/// This project's default (`sage`): the KITTI odometry row with the four departures of the header
+/// This project's default (`sage`): the KITTI odometry row with the five departures of the header
 /// comment.
 inline SemanticParameters robustParameters() {
     SemanticParameters p = kittiOdometryParameters();
     p.voxel_sizes[0] = 2.0;  // S_road (group 0)
+    p.gamma0 = 0.8;
     p.n1 = 10;
     p.map_voxel_size = 1.0;
     p.map_min_spacing = true;
@@ -268,7 +273,8 @@ void forEachPreset(F &&f) {
         "kiss with a point-to-plane residual where the map is flat (PointToPlane)",
         [](const PresetOptions &o) { return plainConfig<KissP2Pl<P>>(o); });
     row(detail::TypeTag<SageICP<P>>(), "sage",
-        "SAGE-ICP, this project's default: S_road 2.0, spaced map, RDI motion check (presets.hpp)",
+        "SAGE-ICP, this project's default: S_road 2.0, gamma0 0.8, spaced map, RDI motion check "
+        "(presets.hpp)",
         [](const PresetOptions &o) { return semanticConfig<SageICP<P>>(o, robustParameters()); });
     row(detail::TypeTag<SageGroundPlane<P>>(), "sage-ground-plane",
         "sage with the road classes registered point-to-plane", [](const PresetOptions &o) {
