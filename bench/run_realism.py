@@ -1,10 +1,11 @@
 #!/usr/bin/env python3
 """Simulator realism: the `kiss` composition's KITTI error with each error source of the simulator
 alone, with all of them (the default) and with none (--ideal), on sequences never used to choose
-anything; writes the "realism" section of bench/RESULTS.md.
+anything; writes the "realism" section of bench/RESULTS.md (with --conditions, the
+"realism:partial" section instead, so that a run of some rows leaves the full table as it was).
 
     python3 bench/run_realism.py [--build build] [--work bench/cache/realism] [--jobs 2]
-                                 [--frames N] [--columns C]
+                                 [--frames N] [--columns C] [--conditions 0,3]
 
 Each run generates one sequence (deleted after use), runs `sage_icp_kitti --config kiss` on it with
 the tool's defaults (KITTI correction on, deskewing from point_times/ when present) except that
@@ -61,7 +62,8 @@ CONDITIONS = [
     ("dataset-compensated only, 15 % motion error",
      ["--errors", "none", "--motion", "dataset", "--compensation-error", "0.15"]),
 ]
-BEGIN, END = "<!-- realism:begin -->", "<!-- realism:end -->"
+SECTIONS = {False: ("<!-- realism:begin -->", "<!-- realism:end -->"),
+            True: ("<!-- realism:partial:begin -->", "<!-- realism:partial:end -->")}
 
 
 def run(cmd):
@@ -140,8 +142,11 @@ def main():
     table = {(s[0], c[0]): r for (s, c), r in zip(jobs, results)}
     minutes = (datetime.datetime.now() - start).total_seconds() / 60.0
 
+    begin, end = SECTIONS[bool(args.conditions)]
+    title = ("## Simulator realism, some rows (`run_realism.py --conditions " + args.conditions + "`)"
+             if args.conditions else "## Simulator realism (`run_realism.py`)")
     head = "| condition | " + " | ".join(f"{s[0]} t % | r | iters" for s in SEQUENCES) + " |"
-    lines = [BEGIN, "## Simulator realism (`run_realism.py`)", "",
+    lines = [begin, title, "",
              f"{datetime.date.today()}, {platform.node()} ({os.cpu_count()} cores), "
              f"{args.frames} frames per KITTI trajectory, 64 x {args.columns}, "
              f"{args.jobs} runs at a time, {minutes:.1f} min. `kiss` with `sage_icp_kitti`'s "
@@ -163,11 +168,11 @@ def main():
         lines.append(f"| {c[0]} | " + " | ".join(cells) + " |")
     fps = [r["fps"] for r in results]
     lines += ["", f"Simulator speed during these runs (1 thread each, {args.jobs} at a time): "
-              f"{min(fps):.1f}-{max(fps):.1f} frames/s at 64 x {args.columns}.", END]
+              f"{min(fps):.1f}-{max(fps):.1f} frames/s at 64 x {args.columns}.", end]
     section = "\n".join(lines)
     text = args.results.read_text() if args.results.exists() else ""
-    if BEGIN in text and END in text:
-        text = text[:text.index(BEGIN)] + section + text[text.index(END) + len(END):]
+    if begin in text and end in text:
+        text = text[:text.index(begin)] + section + text[text.index(end) + len(end):]
     else:
         text = text.rstrip("\n") + "\n\n" + section + "\n"
     args.results.write_text(text)
