@@ -286,7 +286,9 @@ TEST_CASE("Odometry on 1000 frames of a simulated highway in heavy traffic: sage
     // Issue 16's downsampling order (first point per voxel, scrambled voxel order instead of
     // KISS-ICP's table order), measured 2026-12-16: kiss 0.585 %, kitti-gt 0.496 %, sage with 20 %
     // noise 0.287 %: kiss gained 0.36 points on this highway, so kitti-gt's lead shrank to 0.09
-    // points (margin 0.04, less than half of it; before it was 0.2). With KISS-ICP's table order:
+    // points (margin 0.04, less than half of it; before it was 0.2). With sage's gamma0 0.8
+    // (2026-12-24): sage with 20 % noise 0.263 %, kiss and kitti-gt unchanged. With KISS-ICP's
+    // table order:
     // Issue 14's default sage (S_road 2.0, spaced map), 20 % noise: 0.235 % (kiss 0.949 %,
     // kitti-gt 0.487 %, measured 2026-12-16). Before, with the paper's Table I as sage:
     // Measured (seed 3): kiss 0.95 %, kitti-gt 0.49 %, sage with 20 % noise 0.87 % (sage with
