@@ -136,8 +136,8 @@ inline SemanticParameters kitti360Parameters() {
 /// comment.
 inline SemanticParameters robustParameters() {
     SemanticParameters p = kittiOdometryParameters();
-    p.voxel_sizes[0] = 2.0;  // S_road (group 0)
-    p.gamma0 = 0.8;
+    p.voxel_sizes[0] = 2.0;                  // S_road (group 0)
+    p.gamma0 = kitti360Parameters().gamma0;  // Table I's KITTI raw / KITTI-360 value
     p.n1 = 10;
     p.map_voxel_size = 1.0;
     p.map_min_spacing = true;
