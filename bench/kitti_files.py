@@ -26,6 +26,14 @@ def read_tr(calib):
     return None
 
 
+def require_tr(calib):
+    """read_tr, or exit naming the file when it or its Tr line is missing."""
+    tr = read_tr(calib)
+    if tr is None:
+        raise SystemExit(f"{calib}: missing, or without a Tr line")
+    return tr
+
+
 def to_lidar_frame(poses, tr):
     """Camera-0-frame poses (what poses.txt holds) in the LiDAR frame: Tr^-1 P Tr."""
     return np.linalg.inv(tr) @ poses @ tr

@@ -3,11 +3,12 @@ missing, and the LiDAR frame undoing the camera frame."""
 import sys
 
 import numpy as np
+import pytest
 
 from conftest import REPO, write_poses
 
 sys.path.insert(0, str(REPO / "bench"))
-from kitti_files import read_poses, read_tr, to_lidar_frame  # noqa: E402
+from kitti_files import read_poses, read_tr, require_tr, to_lidar_frame  # noqa: E402
 
 
 def pose(yaw, t):
@@ -35,6 +36,9 @@ def test_tr_is_found_among_other_lines_or_reported_missing(tmp_path):
     assert read_tr(tmp_path / "absent.txt") is None
     (tmp_path / "no_tr.txt").write_text(p0)
     assert read_tr(tmp_path / "no_tr.txt") is None
+    assert np.allclose(require_tr(tmp_path / "calib.txt"), tr)
+    with pytest.raises(SystemExit, match="no_tr.txt: missing, or without a Tr line"):
+        require_tr(tmp_path / "no_tr.txt")
 
 
 def test_lidar_frame_undoes_the_camera_frame():

@@ -14,7 +14,7 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
-from kitti_files import read_poses, read_tr, to_lidar_frame  # noqa: E402 (bench/)
+from kitti_files import read_poses, require_tr, to_lidar_frame  # noqa: E402 (bench/)
 
 
 def exact(seq):
@@ -25,9 +25,7 @@ def exact(seq):
 
 
 def lidar(seq, out):
-    tr = read_tr(f"{seq}/calib.txt")
-    if tr is None:
-        sys.exit(f"{seq}/calib.txt: missing, or without a Tr line")
+    tr = require_tr(f"{seq}/calib.txt")
     L = to_lidar_frame(exact(seq), tr)
     np.savetxt(out, L[:, :3, :].reshape(-1, 12))
 

@@ -20,7 +20,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
-from kitti_files import read_poses, read_tr, to_lidar_frame  # noqa: E402 (bench/)
+from kitti_files import read_poses, require_tr, to_lidar_frame  # noqa: E402 (bench/)
 
 
 def scan(seq, i):
@@ -33,10 +33,7 @@ def main():
     ap.add_argument("poses", type=Path)
     ap.add_argument("--frames", type=int, default=11)
     a = ap.parse_args()
-    tr = read_tr(a.sequence / "calib.txt")
-    if tr is None:
-        sys.exit(f"{a.sequence / 'calib.txt'}: missing, or without a Tr line")
-    poses = to_lidar_frame(read_poses(a.poses), tr)
+    poses = to_lidar_frame(read_poses(a.poses), require_tr(a.sequence / "calib.txt"))
     stats = []
     for i in range(1, min(a.frames, len(poses))):
         before, now = scan(a.sequence, i - 1), scan(a.sequence, i)
