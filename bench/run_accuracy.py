@@ -7,7 +7,10 @@ ground-truth and noisy labels, plus the real KITTI frames; writes bench/RESULTS.
 Sequences are generated once into the cache (delete it to regenerate). Each run is one
 `sage_icp_kitti` process with --threads 1 (runs go in parallel, `--jobs` at a time); its KITTI
 metric, final-position error, per-frame time and peak memory (ru_maxrss) are collected, and kept
-beside its poses (result_*.json). With --resume a run whose record has the same command, the same
+beside its poses (result_*.json). Where the simulator wrote the exact trajectory
+(`poses_exact.txt`, beside the GPS/INS-like `poses.txt` every metric is scored against), the run's
+poses are also scored against it (`sage_icp_eval`): the odometry's own error, without the ground
+truth's. With --resume a run whose record has the same command, the same
 sage_icp_kitti binary, configuration file and ground truth is not run again: an interrupted run
 picks up where it stopped.
 """
@@ -150,6 +153,18 @@ def run_identity(cmd, seq, config_file):
             "poses": sha256(Path(seq) / "poses.txt")}
 
 
+def exact_scores(build, seq, result):
+    """The KITTI metric of `result` against the sequence's exact trajectory, when it has one."""
+    exact = Path(seq) / "poses_exact.txt"
+    if not exact.exists():
+        return {}
+    out = subprocess.run([str(build / "examples" / "sage_icp_eval"), str(exact), str(result)],
+                         capture_output=True, text=True, check=True).stdout
+    v = dict(re.findall(r"average_(\w+)=([-\w.]+)", out))
+    return {"t_exact": float(v["translation_error_percent"]),
+            "r_exact": float(v["rotation_error_deg_per_100m"])}
+
+
 def odometry(build, seq, out_dir, config, labels, extra=(), suffix=""):
     # Results go to out_dir: never into the shared (read-only) data.
     base, config_file = VARIANTS.get(config, (config, None))
@@ -163,14 +178,14 @@ def odometry(build, seq, out_dir, config, labels, extra=(), suffix=""):
         kept = json.loads(record.read_text())
         if kept.get("identity") == identity:
             RESUME["reused"] += 1
-            return kept["metrics"]
+            return {**kept["metrics"], **exact_scores(build, seq, result)}
     out, rss = run_measured(cmd)
     r = parse(out)
     r["rss_mb"] = rss
     tmp = record.with_suffix(".json.tmp")
     tmp.write_text(json.dumps({"identity": identity, "metrics": r}, indent=1))
     tmp.replace(record)
-    return r
+    return {**r, **exact_scores(build, seq, result)}
 
 
 def main():
@@ -213,7 +228,8 @@ def main():
             if args.sequences is None or n in args.sequences]
     sim = args.sim or args.build / "simulator" / "sage_icp_sim"
     # Every tool before the first run: a missing one would otherwise fail after the runs, losing them.
-    for tool in [sim, args.build / "examples" / "sage_icp_kitti", args.build / "bench" / "rdi_scores"]:
+    for tool in [sim, args.build / "examples" / "sage_icp_kitti", args.build / "examples" / "sage_icp_eval",
+                 args.build / "bench" / "rdi_scores"]:
         if not Path(tool).is_file():
             sys.exit(f"run_accuracy: {tool} not found (build the project, or name the tool's "
                      "build with --build / --sim)")
@@ -294,31 +310,34 @@ def rdi_section(build, seqs, dirs):
     return lines
 
 
-def robustness(results):
-    """Translation error of every run divided by kiss's on the same sequence, and the mean ratio."""
-    kiss = {seq: r["t_err"] for (seq, config, _), r in results if config == "kiss"}
+def robustness(results, key="t_err", against="poses.txt"):
+    """Translation error (`key`) of every run divided by kiss's on the same sequence, and the mean
+    ratio."""
+    kiss = {seq: r[key] for (seq, config, _), r in results if config == "kiss" and key in r}
     cols = []
     cell = {}
     for (seq, config, labels), r in results:
-        if config == "kiss" or seq not in kiss or "real" in seq:
+        if config == "kiss" or seq not in kiss or "real" in seq or key not in r:
             continue
         col = f"{config} {labels}"
         if col not in cols:
             cols.append(col)
-        cell[(seq, col)] = r["t_err"] / kiss[seq] if kiss[seq] > 0 else float("nan")
+        cell[(seq, col)] = r[key] / kiss[seq] if kiss[seq] > 0 else float("nan")
     if not cols:
         return []
     seqs = list(dict.fromkeys(seq for seq, _ in cell))
-    out = ["## Robustness: t / t(kiss) per sequence", "",
+    out = [f"## Robustness: t / t(kiss) per sequence, against `{against}`", "",
            "| sequence | kiss t (%) | " + " | ".join(cols) + " |", "|---" * (len(cols) + 2) + "|"]
     for seq in seqs:
         out.append(f"| {seq} | {kiss[seq]:.3f} | " +
                    " | ".join(f"{cell[(seq, c)]:.2f}" if (seq, c) in cell else "" for c in cols) + " |")
-    means = []
+    means, worst = [], []
     for c in cols:
         v = [cell[(s, c)] for s in seqs if (s, c) in cell and cell[(s, c)] == cell[(s, c)]]
-        means.append(f"{sum(v) / len(v):.2f}" if v else "")
-    out += ["| mean ratio | | " + " | ".join(means) + " |", ""]
+        means.append(f"{sum(v) / len(v):.3f}" if v else "")
+        worst.append(f"{max(v):.2f}" if v else "")
+    out += ["| mean ratio | | " + " | ".join(means) + " |",
+            "| worst ratio | | " + " | ".join(worst) + " |", ""]
     return out
 
 
@@ -339,6 +358,7 @@ def write(args, results, started, extra):
                             capture_output=True, text=True).stdout.strip()
     minutes = (datetime.datetime.now() - started).total_seconds() / 60
     begin, end = markers(args.set, variant(args.sim_args.split()), args.odometer)
+    exact = any("t_exact" in r for _, r in results)
     lines = [
         begin,
         f"Produced by `python3 bench/run_accuracy.py {' '.join(sys.argv[1:])}` on "
@@ -355,20 +375,29 @@ def write(args, results, started, extra):
         "are the simulator's ground truth, `labels_*` its seeded segmentation-error models. "
         "t / r: KITTI relative translation (%%) and rotation (deg/100 m) errors; final: final-position "
         "error (m); ms: registration time per frame with 1 thread while %d runs share the machine "
-        "(see bench/README.md for the speed benchmark); RSS: peak resident memory of the process." % (COLUMNS, args.jobs),
+        "(see bench/README.md for the speed benchmark); RSS: peak resident memory of the process." % (COLUMNS, args.jobs) +
+        (" t / r exact: the same run scored against the exact trajectory (`poses_exact.txt`), the "
+         "odometry's own error without the ground truth's." if exact else ""),
         "",
     ]
     by_seq = {}
     for (seq, config, labels), r in results:
         by_seq.setdefault(seq, []).append((config, labels, r))
     for seq, rows in by_seq.items():
-        lines += [f"## {seq}", "", "| config | labels | t (%) | r (deg/100 m) | final (m) | median ms | p95 ms | RSS (MiB) |",
-                  "|---|---|---|---|---|---|---|---|"]
+        lines += [f"## {seq}", "", "| config | labels | t (%) | r (deg/100 m) |" +
+                  (" t exact (%) | r exact |" if exact else "") +
+                  " final (m) | median ms | p95 ms | RSS (MiB) |",
+                  "|---|---|---|---|" + ("---|---|" if exact else "") + "---|---|---|---|"]
         for config, labels, r in rows:
-            lines.append(f"| {config} | {labels} | {r['t_err']:.3f} | {r['r_err']:.3f} | {r['final']:.2f} | "
-                         f"{r['median_ms']:.2f} | {r['p95_ms']:.2f} | {r['rss_mb']:.0f} |")
+            cells = [config, labels, f"{r['t_err']:.3f}", f"{r['r_err']:.3f}"]
+            if exact:
+                cells += [f"{r['t_exact']:.3f}", f"{r['r_exact']:.3f}"] if "t_exact" in r else ["", ""]
+            cells += [f"{r['final']:.2f}", f"{r['median_ms']:.2f}", f"{r['p95_ms']:.2f}",
+                      f"{r['rss_mb']:.0f}"]
+            lines.append("| " + " | ".join(cells) + " |")
         lines.append("")
     lines += robustness(results)
+    lines += robustness(results, "t_exact", "poses_exact.txt")
     section = "\n".join(lines + extra + [end])
     # Replace this runner's section; keep the rest of the file (run_speed.py's section, notes).
     old = args.output.read_text() if args.output.exists() else ""

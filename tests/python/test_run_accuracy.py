@@ -69,3 +69,44 @@ def test_without_resume_every_run_is_made(tmp_path):
     odometry(build, seq)
     odometry(build, seq)
     assert runs(tmp_path) == 2 and run_accuracy.RESUME["reused"] == 0
+
+
+EVAL = """#!/bin/sh
+# stands in for sage_icp_eval GT RESULT: a score that says which ground truth it was given
+case "$1" in *poses_exact.txt) t=0.25 ;; *) t=9 ;; esac
+echo "average_translation_error_percent=$t average_rotation_error_deg_per_100m=0.1 segments=2"
+"""
+
+
+def make_eval(build):
+    tool = build / "examples" / "sage_icp_eval"
+    tool.write_text(EVAL)
+    tool.chmod(0o755)
+
+
+def test_a_run_is_also_scored_against_the_exact_trajectory_when_the_sequence_has_one(tmp_path):
+    build, seq = make_tool(tmp_path)
+    make_eval(build)
+    run_accuracy.RESUME.update(on=True, reused=0)
+    assert "t_exact" not in odometry(build, seq)  # no poses_exact.txt: nothing to score against
+    (seq / "poses_exact.txt").write_text("1 0 0 0 0 1 0 0 0 0 1 0\n")
+    made = odometry(build, seq)  # reused: the exact score does not need a new run
+    assert run_accuracy.RESUME["reused"] == 1 and runs(tmp_path) == 1
+    assert made["t_exact"] == 0.25 and made["r_exact"] == 0.1 and made["t_err"] == 0.5
+    run_accuracy.RESUME.update(on=False, reused=0)
+    assert odometry(build, seq)["t_exact"] == 0.25 and runs(tmp_path) == 2
+
+
+def test_the_robustness_table_divides_by_kiss_against_either_ground_truth():
+    results = [(("a", "kiss", "none"), {"t_err": 0.5, "t_exact": 0.2}),
+               (("a", "sage", "gt"), {"t_err": 0.4, "t_exact": 0.3}),
+               (("b", "kiss", "none"), {"t_err": 1.0, "t_exact": 0.5}),
+               (("b", "sage", "gt"), {"t_err": 0.6, "t_exact": 0.25})]
+    noisy = run_accuracy.robustness(results)
+    assert "| a | 0.500 | 0.80 |" in noisy and "| mean ratio | | 0.700 |" in noisy
+    exact = run_accuracy.robustness(results, "t_exact", "poses_exact.txt")
+    assert "poses_exact.txt" in exact[0] and "| a | 0.200 | 1.50 |" in exact
+    assert "| mean ratio | | 1.000 |" in exact and "| worst ratio | | 1.50 |" in exact
+    # runs without an exact score (a real sequence) are left out, not divided by a missing value
+    assert run_accuracy.robustness(results[:1] + [(("c", "kiss", "none"), {"t_err": 1.0})],
+                                   "t_exact") == []
