@@ -27,7 +27,7 @@ import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from simulator_output import first_step, kitti_correction_flags
+from simulator_output import exact_scores, first_step, kitti_correction_flags
 
 ROOT = Path(__file__).resolve().parent.parent
 DATA = Path(os.environ.get("SAGE_ICP_DATA_DIR", ROOT.parent / "shared" / "data"))
@@ -151,18 +151,6 @@ def run_identity(cmd, seq, config_file):
     and the ground truth it is scored against."""
     return {"cmd": cmd, "tool": sha256(cmd[0]), "config_file": sha256(config_file),
             "poses": sha256(Path(seq) / "poses.txt")}
-
-
-def exact_scores(build, seq, result):
-    """The KITTI metric of `result` against the sequence's exact trajectory, when it has one."""
-    exact = Path(seq) / "poses_exact.txt"
-    if not exact.exists():
-        return {}
-    out = subprocess.run([str(build / "examples" / "sage_icp_eval"), str(exact), str(result)],
-                         capture_output=True, text=True, check=True).stdout
-    v = dict(re.findall(r"average_(\w+)=([-\w.]+)", out))
-    return {"t_exact": float(v["translation_error_percent"]),
-            "r_exact": float(v["rotation_error_deg_per_100m"])}
 
 
 def odometry(build, seq, out_dir, config, labels, extra=(), suffix=""):

@@ -24,7 +24,7 @@ import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from simulator_output import kitti_correction_flags
+from simulator_output import exact_scores, kitti_correction_flags
 
 ROOT = Path(__file__).resolve().parent.parent
 DATA = Path(os.environ.get("SAGE_ICP_DATA_DIR", ROOT.parent / "shared" / "data"))
@@ -78,15 +78,10 @@ def run(cmd):
 
 
 def metric(out):
+    """sage_icp_kitti's KITTI metric: (t %, r deg / 100 m, every key=value it printed)."""
     values = dict(re.findall(r"(\w+)=([-\w.]+)", out))
     get = lambda k: float(values.get(k, "nan"))
-    t = get("kitti_translation_error_percent")
-    if t != t:
-        t = get("average_translation_error_percent")
-    r = get("kitti_rotation_error_deg_per_100m")
-    if r != r:
-        r = get("average_rotation_error_deg_per_100m")
-    return t, r, values
+    return get("kitti_translation_error_percent"), get("kitti_rotation_error_deg_per_100m"), values
 
 
 def one(args, sequence, condition):
@@ -108,15 +103,12 @@ def one(args, sequence, condition):
     kiss_out = run(kiss)
     t, r, _ = metric(kiss_out)
     iters = float(re.search(r"icp_iterations mean=([\d.]+)", kiss_out).group(1))
-    exact = (float("nan"), float("nan"))
-    if (out / "poses_exact.txt").exists():
-        e = run([args.build / "examples" / "sage_icp_eval", out / "poses_exact.txt",
-                 out / "kiss.txt"])
-        exact = metric(e)[:2]
+    exact = exact_scores(args.build, out, out / "kiss.txt")
+    t_exact, r_exact = exact.get("t_exact", float("nan")), exact.get("r_exact", float("nan"))
     shutil.rmtree(out, ignore_errors=True)
-    print(f"{name:12s} {row:28s} t={t:.3f} r={r:.3f} exact t={exact[0]:.3f} iters={iters:.1f}",
+    print(f"{name:12s} {row:28s} t={t:.3f} r={r:.3f} exact t={t_exact:.3f} iters={iters:.1f}",
           flush=True)
-    return {"t": t, "r": r, "t_exact": exact[0], "r_exact": exact[1], "iters": iters, "fps": fps}
+    return {"t": t, "r": r, "t_exact": t_exact, "r_exact": r_exact, "iters": iters, "fps": fps}
 
 
 def main():

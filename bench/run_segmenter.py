@@ -13,15 +13,17 @@ examples/onnx_segmenter/README.md):
     /usr/bin/python3 bench/run_segmenter.py [--build build] [--model examples/onnx_segmenter/model]
                                             [--work /tmp/sage_icp_segmenter]
 
-The simulator's default output throughout. Prints markdown tables; the sequences are generated
-once into --work and reused.
+The simulator's default output throughout, scored against its `poses.txt` (GPS/INS-like, as
+KITTI's) and, in the second odometry table, against `poses_exact.txt` (the odometry's own error).
+Prints markdown tables; the sequences are generated once into --work and reused, the poses of
+each run are kept there (DRIVE_kiss.txt, DRIVE_gt.txt, DRIVE_model.txt).
 """
 import argparse
 import re
 import subprocess
 from pathlib import Path
 
-from simulator_output import first_step
+from simulator_output import exact_scores, first_step
 
 ROOT = Path(__file__).resolve().parent.parent
 IOU_SEQS = [("urban", 101, 60), ("highway", 102, 120), ("country", 103, 80)]
@@ -63,25 +65,33 @@ def main():
         print(f"| {cls} | {iou} | {pts} |")
     print(f"\nmIoU {keyvalues(out)['mIoU']}\n")
 
-    print("| drive | kiss t (%) | sage GT t (%) | sage model t (%) | model / kiss | share of GT gain |"
-          " segmentation ms |")
-    print("|---|---|---|---|---|---|---|")
+    rows = {"poses.txt": [], "poses_exact.txt": []}
     for preset, seed, length in ODO_SEQS:
         seq = sequence(a.build, a.work, preset, seed, length)
         extra = ["--initial-motion", f"{first_step(seq):.4f}"] if preset == "highway" else []
-        t, seg_ms = {}, ""
+        t, exact, seg_ms = {}, {}, ""
         for name, config, labels in [("kiss", "kiss", "none"), ("gt", "sage", "gt"),
                                      ("model", "sage", f"onnx:{a.model}")]:
-            out = subprocess.run([kitti, str(seq), "--output", str(a.work / f"{name}.txt"),
-                                  "--config", config, "--labels", labels, "--threads", "2",
-                                  *extra], check=True, capture_output=True, text=True).stdout
+            poses = a.work / f"{preset}_{seed}_{name}.txt"
+            out = subprocess.run([kitti, str(seq), "--output", str(poses), "--config", config,
+                                  "--labels", labels, "--threads", "2", *extra], check=True,
+                                 capture_output=True, text=True).stdout
             t[name] = float(keyvalues(out)["kitti_translation_error_percent"])
+            exact[name] = exact_scores(a.build, seq, poses).get("t_exact", float("nan"))
             m = re.search(r"segmentation_ms mean=([\d.]+)", out)
             seg_ms = m.group(1) if m else seg_ms
-        gain = t["kiss"] - t["gt"]
-        share = f"{(t['kiss'] - t['model']) / gain:.0%}" if gain > 0 else "n/a"
-        print(f"| {preset} {seed} | {t['kiss']:.3f} | {t['gt']:.3f} | {t['model']:.3f} | "
-              f"{t['model'] / t['kiss']:.3f} | {share} | {seg_ms} |")
+        for against, v in [("poses.txt", t), ("poses_exact.txt", exact)]:
+            gain = v["kiss"] - v["gt"]
+            share = f"{(v['kiss'] - v['model']) / gain:.0%}" if gain > 0 else "n/a"
+            rows[against].append(f"| {preset} {seed} | {v['kiss']:.3f} | {v['gt']:.3f} | "
+                                 f"{v['model']:.3f} | {v['model'] / v['kiss']:.3f} | {share} | "
+                                 f"{seg_ms} |")
+    for against, lines in rows.items():
+        print(f"\nAgainst `{against}`:\n")
+        print("| drive | kiss t (%) | sage GT t (%) | sage model t (%) | model / kiss |"
+              " share of GT gain | segmentation ms |")
+        print("|---|---|---|---|---|---|---|")
+        print("\n".join(lines))
 
 
 if __name__ == "__main__":

@@ -1,5 +1,8 @@
 """What the bench runners need to know about `sage_icp_sim` output made with given flags."""
 import math
+import re
+import subprocess
+from pathlib import Path
 
 
 def has_vertical_angle_error(sim_args):
@@ -25,3 +28,18 @@ def first_step(seq):
     with open(file) as f:
         a, b = ([float(v) for v in f.readline().split()] for _ in range(2))
     return math.dist((a[3], a[7], a[11]), (b[3], b[7], b[11]))
+
+
+def exact_scores(build, seq, result):
+    """The KITTI metric of the poses file `result` against the sequence's exact trajectory
+    (`poses_exact.txt`, written beside the GPS/INS-like `poses.txt` when the ground truth carries
+    errors), by `sage_icp_eval` of `build`: {"t_exact": %, "r_exact": deg / 100 m}, or {} when the
+    sequence has no exact trajectory."""
+    exact = Path(seq) / "poses_exact.txt"
+    if not exact.exists():
+        return {}
+    out = subprocess.run([str(Path(build) / "examples" / "sage_icp_eval"), str(exact), str(result)],
+                         capture_output=True, text=True, check=True).stdout
+    v = dict(re.findall(r"average_(\w+)=([-\w.]+)", out))
+    return {"t_exact": float(v["translation_error_percent"]),
+            "r_exact": float(v["rotation_error_deg_per_100m"])}
