@@ -67,9 +67,9 @@ SETS = {
         ("country-600m-s12", "country", None, 600, None, 12),
     ],
 }
-CONFIGS = ["kiss", "kiss-spaced", "sage", "sage-paper", "sage-no-rdi", "sage-no-ss", "sage-no-saa",
-           "sage-no-avm"]
-GEOMETRY = ["kiss", "kiss-spaced"]  # ignore labels: one run per sequence
+CONFIGS = ["kiss", "kiss-spaced", "kiss-beam", "sage", "sage-paper", "sage-no-rdi", "sage-no-ss",
+           "sage-no-saa", "sage-no-avm"]
+GEOMETRY = ["kiss", "kiss-spaced", "kiss-beam"]  # ignore labels: one run per sequence
 NOISE = ["uniform:0.1", "uniform:0.2", "uniform:0.3", "confusion"]
 # The ablation (every configuration) runs on ground-truth labels and 20 % uniform noise; the
 # label-noise sweep (every noise model) on `sage`. kiss ignores labels: one run per sequence.

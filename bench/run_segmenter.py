@@ -6,7 +6,8 @@ examples/onnx_segmenter/README.md):
   1. IoU per class on frames 5, 15, 25, 35 of urban 101 (60 m), highway 102 (120 m) and country
      103 (80 m), and the time per scan with 1 and 2 threads (sage_icp_onnx_segment);
   2. odometry on urban 104 (250 m) and highway 105 (400 m, started with --initial-motion from the
-     first two exact poses, as run_accuracy.py --odometer): kiss, sage with ground-truth labels,
+     first two exact poses, as run_accuracy.py --odometer): kiss, kiss-beam (kiss with sage's
+     same-beam penalty: the geometry-only counterpart), sage with ground-truth labels,
      sage with the model's labels (--labels onnx:MODEL, segmentation timed separately by
      sage_icp_kitti).
 
@@ -16,7 +17,7 @@ examples/onnx_segmenter/README.md):
 The simulator's default output throughout, scored against its `poses.txt` (GPS/INS-like, as
 KITTI's) and, in the second odometry table, against `poses_exact.txt` (the odometry's own error).
 Prints markdown tables; the sequences are generated once into --work and reused, the poses of
-each run are kept there (DRIVE_kiss.txt, DRIVE_gt.txt, DRIVE_model.txt).
+each run are kept there (DRIVE_kiss.txt, DRIVE_kiss-beam.txt, DRIVE_gt.txt, DRIVE_model.txt).
 """
 import argparse
 import re
@@ -70,8 +71,8 @@ def main():
         seq = sequence(a.build, a.work, preset, seed, length)
         extra = ["--initial-motion", f"{first_step(seq):.4f}"] if preset == "highway" else []
         t, exact, seg_ms = {}, {}, ""
-        for name, config, labels in [("kiss", "kiss", "none"), ("gt", "sage", "gt"),
-                                     ("model", "sage", f"onnx:{a.model}")]:
+        for name, config, labels in [("kiss", "kiss", "none"), ("kiss-beam", "kiss-beam", "none"),
+                                     ("gt", "sage", "gt"), ("model", "sage", f"onnx:{a.model}")]:
             poses = a.work / f"{preset}_{seed}_{name}.txt"
             out = subprocess.run([kitti, str(seq), "--output", str(poses), "--config", config,
                                   "--labels", labels, "--threads", "2", *extra], check=True,
@@ -83,14 +84,14 @@ def main():
         for against, v in [("poses.txt", t), ("poses_exact.txt", exact)]:
             gain = v["kiss"] - v["gt"]
             share = f"{(v['kiss'] - v['model']) / gain:.0%}" if gain > 0 else "n/a"
-            rows[against].append(f"| {preset} {seed} | {v['kiss']:.3f} | {v['gt']:.3f} | "
-                                 f"{v['model']:.3f} | {v['model'] / v['kiss']:.3f} | {share} | "
-                                 f"{seg_ms} |")
+            rows[against].append(f"| {preset} {seed} | {v['kiss']:.3f} | {v['kiss-beam']:.3f} | "
+                                 f"{v['gt']:.3f} | {v['model']:.3f} | {v['model'] / v['kiss']:.3f} | "
+                                 f"{v['model'] / v['kiss-beam']:.3f} | {share} | {seg_ms} |")
     for against, lines in rows.items():
         print(f"\nAgainst `{against}`:\n")
-        print("| drive | kiss t (%) | sage GT t (%) | sage model t (%) | model / kiss |"
-              " share of GT gain | segmentation ms |")
-        print("|---|---|---|---|---|---|---|")
+        print("| drive | kiss t (%) | kiss-beam t (%) | sage GT t (%) | sage model t (%) |"
+              " model / kiss | model / kiss-beam | share of GT gain | segmentation ms |")
+        print("|---|---|---|---|---|---|---|---|---|")
         print("\n".join(lines))
 
 

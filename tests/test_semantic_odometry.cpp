@@ -19,7 +19,7 @@ TEST_CASE("presets: every name builds its composition, unknown names are listed"
     using namespace sage_icp;
     const std::vector<std::string> names = configurationNames();
     for (const std::string expected :
-         {"kiss", "kiss-spaced", "sage", "sage-paper", "kitti", "kitti360", "kitti-gt",
+         {"kiss", "kiss-spaced", "kiss-beam", "sage", "sage-paper", "kitti", "kitti360", "kitti-gt",
           "sage-no-rdi", "sage-no-ss", "sage-no-saa", "sage-no-avm", "kiss-p2pl",
           "sage-ground-plane"}) {
         CHECK(std::count(names.begin(), names.end(), expected) == 1);
@@ -42,7 +42,8 @@ TEST_CASE("presets: every name builds its composition, unknown names are listed"
             CHECK(c.pipeline.num_threads == 1);
             constexpr bool semantic_labels =
                 std::is_same_v<decltype(Config::labels), SemanticKittiLabels::Setting>;
-            const bool geometry = name == "kiss" || name == "kiss-spaced" || name == "kiss-p2pl";
+            const bool geometry = name == "kiss" || name == "kiss-spaced" || name == "kiss-beam" ||
+                                  name == "kiss-p2pl";
             // The paper's own forms, and this project's default with its one-module ablations.
             const bool paper =
                 name == "sage-paper" || name == "kitti" || name == "kitti360" || name == "kitti-gt";
@@ -68,7 +69,14 @@ TEST_CASE("presets: every name builds its composition, unknown names are listed"
             CHECK(avm == (!geometry && name != "sage-no-avm"));
             // gamma0: the KITTI odometry row's 0.4 in the paper's form, 0.8 (Table I's KITTI-360
             // value) in sage's.
+            // The same-beam penalty: sage's departure (and kiss-beam's), not the paper's.
+            const double beam_factor = (geometry && name != "kiss-beam") || paper ? 1.0 : 2.0;
+            if constexpr (std::is_same_v<decltype(Config::association), NearestNeighbor::Setting>) {
+                CHECK(c.association.same_beam.factor == beam_factor);
+            }
+            if constexpr (saa_point) CHECK(c.association.same_beam.factor == beam_factor);
             if constexpr (saa_plane) {
+                CHECK(c.association.association.same_beam.factor == beam_factor);
                 CHECK(c.association.association.gamma0 == 0.8);
                 CHECK(c.association.classes == std::vector<Label>{40, 44, 48, 49});
             }
@@ -309,8 +317,9 @@ TEST_CASE("Regression (issue 14): on the README demo's urban drive sage does not
     // downsampling kept road on a 0.9 m source grid (42 % of the source); the ground rings'
     // point-to-point matches pulled every frame about 4 cm toward zero motion along travel and
     // the paper form lost to kiss by 9x over the full demo (1.155 % against 0.125 %). The
-    // default caps that (S_road 2.0, spaced adaptive map, gamma0 0.8); measured on these 200
-    // frames (2026-12-24): sage 0.115 %, kiss 0.231 %, sage-paper 4.19 %.
+    // default caps that (S_road 2.0, spaced adaptive map, gamma0 0.8, and since 2026-12-24 the
+    // same-beam penalty); measured on these 200 frames: sage 0.090 % (0.115 without the penalty),
+    // kiss 0.231 %, sage-paper 4.19 %.
     const std::uint64_t seed = 1;
     const std::size_t frames = 200;
     const sim::Trajectory trajectory = sim::generateTrajectory(sim::Preset::kUrban, 300.0, seed);

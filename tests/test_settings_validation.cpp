@@ -365,6 +365,9 @@ TEST_CASE("settings: every preset composition refuses every invalid setting at c
         checkComposition<KissICP<Point>>("kiss", kiss);
         kiss.map.spacing = kKissSpacedSpacing;
         checkComposition<KissICP<Point>>("kiss-spaced", kiss);
+        kiss.map.spacing = 0.0;
+        kiss.association.same_beam.factor = kSameBeamFactor;
+        checkComposition<KissICP<Point>>("kiss-beam", kiss);
     }
     const std::pair<const char *, SemanticParameters> parameters[] = {
         {"robust", robustParameters()},

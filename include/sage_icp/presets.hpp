@@ -8,9 +8,10 @@
 // Table I of the paper lives in one place: the semantic policies' default settings are its KITTI
 // odometry row (a default-constructed SageICP<PointT> is the paper's pipeline), and
 // kittiOdometryParameters() reads them from there. `sage`, this project's default, departs from it
-// in five places (issues 14 and 15; measured: bench/RESULTS.md, 'Measurements behind design
+// in six places (issues 14 and 15; measured: bench/RESULTS.md, 'Measurements behind design
 // choices', 'Issue 14: RDI's default on the tune set', 'Issue 14: the semantic association's
-// gamma0' and 'Issue 15: a vote of label groups per voxel'):
+// gamma0', 'Issue 15: a vote of label groups per voxel' and 'Issue 14: the same-beam penalty in
+// sage'):
 //  - S_road = 2.0 instead of 0.6. Class-wise downsampling kept road on a 0.9 m source grid, a
 //    larger share of the source points than one grid gives; the ground rings' point-to-point
 //    matches then pull the registration toward zero motion along travel (the along-travel bias
@@ -32,6 +33,11 @@
 //    may then be at most 1.25 times farther than the nearest one instead of 2.5 times, so a wrong
 //    label can pull a correspondence less far. On the tune set it keeps the clean-label ratio and
 //    helps most with 20 % wrong labels.
+//  - the association's same-beam penalty (same_beam.hpp, an extension; factor 2, 0.1 deg): a map
+//    point the same beam left counts twice its distance, which takes out most of the pull toward
+//    rest that every scan-to-map registration here has. That pull is what removing the moving
+//    traffic exposed, so RDI cost on highways without it; with it, RDI earns its place on the tune
+//    set. `kiss-beam` is the same penalty on the geometry alone.
 // Each ablation (sage-no-*) changes exactly one module of `sage`. Every semantic composition uses
 // SemanticKittiLabels; PresetOptions says what the data needs.
 #pragma once
@@ -103,6 +109,8 @@ struct SemanticParameters {
     /// Not in the paper: source classes registered point-to-plane (compositions with
     /// PointToPlane<SemanticNearestNeighbor>).
     std::vector<Label> plane_classes = {40, 44, 48, 49};
+    /// Not in the paper: the association's same-beam penalty (same_beam.hpp); 1: off.
+    double same_beam_factor = 1.0;
 };
 
 /// The paper's Table I, KITTI odometry row (with the 0.8 m map voxel of Sec. IV): the semantic
@@ -132,7 +140,11 @@ inline SemanticParameters kitti360Parameters() {
     return p;
 }
 
-/// This project's default (`sage`): the KITTI odometry row with the five departures of the header
+/// The same-beam penalty's factor in `sage` and `kiss-beam` (same_beam.hpp; tuned on the tune set,
+/// bench/RESULTS.md, 'Issue 14: the same beam's trace').
+inline constexpr double kSameBeamFactor = 2.0;
+
+/// This project's default (`sage`): the KITTI odometry row with the six departures of the header
 /// comment.
 inline SemanticParameters robustParameters() {
     SemanticParameters p = kittiOdometryParameters();
@@ -144,6 +156,7 @@ inline SemanticParameters robustParameters() {
     p.map_semantic_spacing = true;
     p.rdi_motion_check = true;
     p.label_vote_voxel = 1.0;
+    p.same_beam_factor = kSameBeamFactor;
     return p;
 }
 
@@ -178,10 +191,15 @@ typename Pipeline::Config semanticConfig(const PresetOptions &options,
     }
     if constexpr (std::is_same_v<decltype(Config::association), SemanticNearestNeighbor::Setting>) {
         c.association.gamma0 = params.gamma0;
+        c.association.same_beam.factor = params.same_beam_factor;
+    }
+    if constexpr (std::is_same_v<decltype(Config::association), NearestNeighbor::Setting>) {
+        c.association.same_beam.factor = params.same_beam_factor;  // sage-no-saa
     }
     if constexpr (std::is_same_v<decltype(Config::association),
                                  PointToPlane<SemanticNearestNeighbor>::Setting>) {
         c.association.association.gamma0 = params.gamma0;
+        c.association.association.same_beam.factor = params.same_beam_factor;
         c.association.classes = params.plane_classes;
     }
     if constexpr (std::is_same_v<decltype(Config::map), AdaptiveVoxelMap::Setting>) {
@@ -269,12 +287,19 @@ void forEachPreset(F &&f) {
             c.map.spacing = kKissSpacedSpacing;
             return c;
         });
+    row(detail::TypeTag<KissICP<P>>(), "kiss-beam",
+        "kiss with the same-beam penalty of sage (factor 2; same_beam.hpp)",
+        [](const PresetOptions &o) {
+            auto c = plainConfig<KissICP<P>>(o);
+            c.association.same_beam.factor = kSameBeamFactor;
+            return c;
+        });
     row(detail::TypeTag<KissP2Pl<P>>(), "kiss-p2pl",
         "kiss with a point-to-plane residual where the map is flat (PointToPlane)",
         [](const PresetOptions &o) { return plainConfig<KissP2Pl<P>>(o); });
     row(detail::TypeTag<SageICP<P>>(), "sage",
-        "SAGE-ICP, this project's default: S_road 2.0, gamma0 0.8, spaced map, RDI motion check "
-        "(presets.hpp)",
+        "SAGE-ICP, this project's default: S_road 2.0, gamma0 0.8, spaced map, RDI motion check, "
+        "same-beam penalty (presets.hpp)",
         [](const PresetOptions &o) { return semanticConfig<SageICP<P>>(o, robustParameters()); });
     row(detail::TypeTag<SageGroundPlane<P>>(), "sage-ground-plane",
         "sage with the road classes registered point-to-plane", [](const PresetOptions &o) {

@@ -46,7 +46,12 @@ def test_every_preset_constructs_and_reports_its_settings():
         assert set(s) <= keys and "data.max_range" in s and s["data.max_range"] == 100.0
         # KISS-ICP's map setting exists exactly for the compositions with VoxelHashMap.
         assert ("mapping.max_points_per_voxel" in s) == (
-            name in ("kiss", "kiss-spaced", "kiss-p2pl", "sage-no-avm"))
+            name in ("kiss", "kiss-spaced", "kiss-beam", "kiss-p2pl", "sage-no-avm"))
+        # The same-beam penalty: sage's and its ablations', and kiss-beam's; not the paper's.
+        if "association.same_beam_factor" in s:
+            assert s["association.same_beam_factor"] == (
+                1.0 if name in ("kiss", "kiss-spaced", "kiss-p2pl", "sage-paper", "kitti",
+                                "kitti360", "kitti-gt") else 2.0)
     with pytest.raises(ValueError, match="unknown configuration 'nope'.*kiss"):
         sage_icp.Pipeline("nope")
 
