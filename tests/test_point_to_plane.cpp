@@ -183,6 +183,13 @@ TEST_CASE("kiss-p2pl and sage-ground-plane recover known motions through the pip
     };
     using P = test::LabelledPoint;
     run(KissP2Pl<P>(presetConfig<KissP2Pl<P>>("kiss-p2pl", options)), "kiss-p2pl");
-    run(SageGroundPlane<P>(presetConfig<SageGroundPlane<P>>("sage-ground-plane", options)),
-        "sage-ground-plane");
+    // The residual under test, without sage's same-beam penalty. On one synthetic pair, whose map
+    // is a single scan, the penalty moves the estimate by about 7 mm (2.6 mm off the truth without
+    // it, 5.2 mm with it): it takes away the nearest candidates of many points, which a map of
+    // one scan cannot replace. Its effect on odometry is measured on sequences (bench/RESULTS.md,
+    // "Issue 14: the same-beam penalty in sage").
+    auto ground_plane = presetConfig<SageGroundPlane<P>>("sage-ground-plane", options);
+    CHECK(ground_plane.association.association.same_beam.factor == kSameBeamFactor);
+    ground_plane.association.association.same_beam.factor = 1.0;
+    run(SageGroundPlane<P>(ground_plane), "sage-ground-plane");
 }
